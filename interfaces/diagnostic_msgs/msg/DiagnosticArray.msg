@@ -1,0 +1,3 @@
+# Diagnostic status of several components.
+std_msgs/Header header
+DiagnosticStatus[] status

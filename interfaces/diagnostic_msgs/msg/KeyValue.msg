@@ -1,0 +1,3 @@
+# Named string value.
+string key
+string value

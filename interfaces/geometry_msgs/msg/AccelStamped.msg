@@ -1,0 +1,3 @@
+# Acceleration with a header.
+std_msgs/Header header
+Accel accel

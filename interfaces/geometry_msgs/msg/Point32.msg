@@ -1,0 +1,4 @@
+# Position in 3-D space with single-precision coordinates.
+float32 x
+float32 y
+float32 z

@@ -1,0 +1,3 @@
+# Point with a header.
+std_msgs/Header header
+Point point

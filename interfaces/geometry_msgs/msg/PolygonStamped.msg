@@ -1,0 +1,3 @@
+# Polygon with a header.
+std_msgs/Header header
+Polygon polygon

@@ -1,0 +1,3 @@
+# Several poses sharing one header.
+std_msgs/Header header
+Pose[] poses

@@ -1,0 +1,3 @@
+# Pose with a header.
+std_msgs/Header header
+Pose pose

@@ -1,0 +1,3 @@
+# Pose with covariance and a header.
+std_msgs/Header header
+PoseWithCovariance pose

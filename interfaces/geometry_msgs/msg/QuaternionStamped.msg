@@ -1,0 +1,3 @@
+# Quaternion with a header.
+std_msgs/Header header
+Quaternion quaternion

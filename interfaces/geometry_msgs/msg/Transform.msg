@@ -1,0 +1,3 @@
+# Rigid transform: translation and rotation.
+Vector3 translation  # m
+Quaternion rotation

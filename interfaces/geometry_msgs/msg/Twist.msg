@@ -1,0 +1,3 @@
+# Linear and angular velocity.
+Vector3 linear  # m/s
+Vector3 angular  # rad/s

@@ -1,0 +1,3 @@
+# Velocity with a header.
+std_msgs/Header header
+Twist twist

@@ -1,0 +1,3 @@
+# Velocity with covariance and a header.
+std_msgs/Header header
+TwistWithCovariance twist

@@ -1,0 +1,3 @@
+# Vector with a header.
+std_msgs/Header header
+Vector3 vector

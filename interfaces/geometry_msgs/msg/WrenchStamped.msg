@@ -1,0 +1,3 @@
+# Wrench with a header.
+std_msgs/Header header
+Wrench wrench

@@ -1,0 +1,4 @@
+# Allowed closed range of an integer parameter.
+int64 from_value
+int64 to_value
+uint64 step  # 0 = any value in range; else from_value + k * step

@@ -1,0 +1,3 @@
+# Parameter names and prefixes found by a listing.
+string[] names
+string[] prefixes

@@ -1,0 +1,3 @@
+# Parameter name with its value.
+string name
+ParameterValue value

@@ -1,0 +1,3 @@
+# Outcome of setting one logger level.
+bool successful
+string reason  # why it was refused; may be empty

@@ -1,0 +1,2 @@
+# Global identifier of a DDS entity.
+char[16] data

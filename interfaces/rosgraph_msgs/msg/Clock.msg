@@ -1,0 +1,2 @@
+# Current time, published on /clock when simulated time is used.
+builtin_interfaces/Time clock

@@ -1,0 +1,3 @@
+# Named float channel of a PointCloud, one value per point.
+string name
+float32[] values

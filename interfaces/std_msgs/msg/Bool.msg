@@ -1,0 +1,2 @@
+# Wrapper holding one bool value.
+bool data

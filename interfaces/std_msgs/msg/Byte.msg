@@ -1,0 +1,2 @@
+# Wrapper holding one opaque byte.
+byte data

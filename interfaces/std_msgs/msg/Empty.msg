@@ -1,0 +1,1 @@
+# Message without fields, used as a pure signal.

@@ -1,0 +1,2 @@
+# Wrapper holding one float32 value.
+float32 data

@@ -1,0 +1,2 @@
+# Wrapper holding one float64 value.
+float64 data

@@ -1,0 +1,3 @@
+# Multi-dimensional float64 array stored flat, with its layout.
+MultiArrayLayout layout
+float64[] data

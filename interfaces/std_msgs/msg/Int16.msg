@@ -1,0 +1,2 @@
+# Wrapper holding one int16 value.
+int16 data

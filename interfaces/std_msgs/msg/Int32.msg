@@ -1,0 +1,2 @@
+# Wrapper holding one int32 value.
+int32 data

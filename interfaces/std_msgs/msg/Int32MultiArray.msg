@@ -1,0 +1,3 @@
+# Multi-dimensional int32 array stored flat, with its layout.
+MultiArrayLayout layout
+int32[] data

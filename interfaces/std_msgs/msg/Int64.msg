@@ -1,0 +1,2 @@
+# Wrapper holding one int64 value.
+int64 data

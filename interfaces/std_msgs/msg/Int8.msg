@@ -1,0 +1,2 @@
+# Wrapper holding one int8 value.
+int8 data

@@ -1,0 +1,2 @@
+# Wrapper holding one string value.
+string data

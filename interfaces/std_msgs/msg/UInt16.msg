@@ -1,0 +1,2 @@
+# Wrapper holding one uint16 value.
+uint16 data

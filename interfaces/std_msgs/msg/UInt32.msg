@@ -1,0 +1,2 @@
+# Wrapper holding one uint32 value.
+uint32 data

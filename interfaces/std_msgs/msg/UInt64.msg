@@ -1,0 +1,2 @@
+# Wrapper holding one uint64 value.
+uint64 data

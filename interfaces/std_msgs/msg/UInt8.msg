@@ -1,0 +1,2 @@
+# Wrapper holding one uint8 value.
+uint8 data

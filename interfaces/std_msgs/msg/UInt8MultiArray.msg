@@ -1,0 +1,3 @@
+# Multi-dimensional uint8 array stored flat, with its layout.
+MultiArrayLayout layout
+uint8[] data

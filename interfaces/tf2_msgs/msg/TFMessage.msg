@@ -1,0 +1,2 @@
+# Batch of stamped transforms, as published on /tf and /tf_static.
+geometry_msgs/TransformStamped[] transforms

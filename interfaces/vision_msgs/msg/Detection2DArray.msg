@@ -1,0 +1,3 @@
+# Detections in one image.
+std_msgs/Header header
+Detection2D[] detections

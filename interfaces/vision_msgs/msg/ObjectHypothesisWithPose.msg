@@ -1,0 +1,3 @@
+# Class hypothesis together with an uncertain object pose.
+ObjectHypothesis hypothesis
+geometry_msgs/PoseWithCovariance pose

@@ -1,0 +1,2 @@
+# Several markers in one message.
+Marker[] markers
