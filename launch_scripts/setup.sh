@@ -59,7 +59,7 @@ if [ "${MANTIS_SKIP_BUILD:-0}" = 1 ]; then exit 0; fi
 echo "[setup] colcon build"
 # shellcheck disable=SC2086
 colcon build --merge-install --symlink-install \
-  --cmake-args -DCMAKE_BUILD_TYPE=Release \
-  --event-handlers console_cohesion- console_direct- console_stderr+ status- \
-  ${MANTIS_BUILD_ARGS:-}
+  --event-handlers console_cohesion- console_direct- console_stderr+ \
+  ${MANTIS_BUILD_ARGS:-} \
+  --cmake-args -DCMAKE_BUILD_TYPE=Release
 echo "[setup] build done: source $ROOT/install/setup.bash"

@@ -11,7 +11,7 @@ build_done=$(date +%s)
 
 # shellcheck disable=SC1091
 set +u; source "$ROOT/install/setup.bash"; set -u
-colcon test --merge-install --event-handlers console_cohesion+ status- \
+colcon test --merge-install --event-handlers console_cohesion+ \
   --ctest-args --output-on-failure ${MANTIS_TEST_ARGS:-} > "$ROOT/log/test_output.txt" 2>&1
 colcon_rc=$?
 grep -E "tests passed|Test +#|\*\*\*Failed|Failed  |Timeout|Not Run|Exception|SKIPPED" "$ROOT/log/test_output.txt" | grep -vE "Passed +[0-9.]+ sec$" || true

@@ -77,3 +77,9 @@ endfunction()
 
 # CTest (colcon test runs ctest with dashboard mode, which needs DartConfiguration.tcl).
 include(CTest)
+
+# Every package installs its manifest to share/<pkg>/ so tools can find the package
+# ($(find-pkg-share pkg) in launch files, the component index).
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/package.xml" AND PROJECT_NAME)
+  install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/package.xml" DESTINATION share/${PROJECT_NAME})
+endif()
