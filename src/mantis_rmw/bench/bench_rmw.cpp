@@ -1,0 +1,264 @@
+// mantis-bench-rmw: round-trip latency of serialised samples between two
+// processes through the mantis_rmw middleware (loopback by default).
+//
+// The benchmark spawns itself as an echo peer (`mantis-bench-rmw echo ...`),
+// then for each sample size writes one sample at a time on a ping topic and
+// waits for the peer to write it back on a pong topic. Reliable, volatile,
+// keep_last 2 (the ROS "default" profile with a smaller depth).
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mantis_rmw/loader.hpp"
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace mantis::rmw;
+
+constexpr const char* kType = "mantis_msgs::msg::dds_::BenchBlob_";
+constexpr std::size_t kStopSize = 4;  // a header-only sample tells the echo to exit
+
+struct Waker {
+  std::mutex m;
+  std::condition_variable cv;
+  bool pending = false;
+  void notify() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      pending = true;
+    }
+    cv.notify_one();
+  }
+  // Waits for a notification; false on timeout.
+  bool wait(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(m);
+    const bool got = cv.wait_for(lock, timeout, [&] { return pending; });
+    pending = false;
+    return got;
+  }
+};
+
+QosProfile bench_qos() {
+  QosProfile q = QosProfile::default_profile();
+  q.depth = 2;
+  return q;
+}
+
+std::unique_ptr<Participant> make_participant(std::uint32_t domain, bool localhost_only) {
+  ParticipantOptions po = ParticipantOptions::from_environment();
+  po.localhost_only = po.localhost_only || localhost_only;
+  return load_middleware().create_participant(domain, po);
+}
+
+int run_echo(std::uint32_t domain, bool localhost_only, const std::string& ping, const std::string& pong) {
+  auto participant = make_participant(domain, localhost_only);
+  WriterOptions wo;
+  wo.max_blocking_time = 10'000'000'000;
+  auto reader = participant->create_reader(ping, kType, bench_qos());
+  auto writer = participant->create_writer(pong, kType, bench_qos(), wo);
+  Waker waker;
+  reader->set_on_data_available([&] { waker.notify(); });
+  SerializedSample s;
+  auto last_activity = Clock::now();
+  for (;;) {
+    while (reader->take(s)) {
+      last_activity = Clock::now();
+      if (s.data.size() == kStopSize) {
+        return 0;
+      }
+      const Status st = writer->write(s.data.data(), s.data.size());
+      if (!st.ok()) {
+        std::fprintf(stderr, "mantis-bench-rmw echo: %s\n", st.message().c_str());
+        return 1;
+      }
+    }
+    waker.wait(std::chrono::milliseconds(100));
+    if (Clock::now() - last_activity > std::chrono::seconds(60)) {
+      std::fprintf(stderr, "mantis-bench-rmw echo: idle for 60 s, exiting\n");
+      return 1;
+    }
+  }
+}
+
+std::size_t parse_size(const std::string& text) {
+  std::size_t pos = 0;
+  const unsigned long long v = std::stoull(text, &pos);
+  const std::string unit = text.substr(pos);
+  if (unit.empty() || unit == "B") return v;
+  if (unit == "K" || unit == "KB" || unit == "KiB") return v * 1024;
+  if (unit == "M" || unit == "MB" || unit == "MiB") return v * 1024 * 1024;
+  throw std::invalid_argument("--sizes: '" + text + "' is not a size like 1K, 256K or 8M");
+}
+
+struct Result {
+  std::size_t size = 0;
+  int iterations = 0;
+  int timeouts = 0;
+  double p50_us = 0, p90_us = 0, max_us = 0, min_us = 0;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Round-trip latency of serialised samples between two processes through mantis_rmw "
+      "(implementation from MANTIS_RMW_IMPLEMENTATION, default cyclonedds). Spawns itself as the echo peer."};
+  std::string sizes_text = "1K,16K,256K,1M,4M,8M";
+  int iterations = 100;
+  int warmup = 5;
+  std::uint32_t domain = 1 + static_cast<std::uint32_t>(getpid()) % 200;
+  bool localhost_only = true;
+  bool json = false;
+  app.add_option("--sizes", sizes_text, "comma-separated sample sizes (bytes, K, M)")->capture_default_str();
+  app.add_option("--iterations", iterations, "timed round trips per size")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--warmup", warmup, "untimed round trips per size")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
+  app.add_flag("!--network", localhost_only, "use every interface instead of loopback only");
+  app.add_flag("--json", json, "print exactly one JSON object on stdout");
+  std::string ping, pong;
+  auto* echo = app.add_subcommand("echo", "(internal) run as the echo peer");
+  echo->add_option("--ping", ping)->required();
+  echo->add_option("--pong", pong)->required();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*echo) {
+      return run_echo(domain, localhost_only, ping, pong);
+    }
+    std::vector<std::size_t> sizes;
+    for (std::size_t start = 0; start <= sizes_text.size();) {
+      const std::size_t comma = std::min(sizes_text.find(',', start), sizes_text.size());
+      const std::size_t sz = parse_size(sizes_text.substr(start, comma - start));
+      if (sz <= kStopSize) {
+        throw std::invalid_argument("--sizes: every size must exceed " + std::to_string(kStopSize) + " bytes");
+      }
+      sizes.push_back(sz);
+      start = comma + 1;
+    }
+
+    ping = "rt/mantis_bench_rmw/" + std::to_string(getpid()) + "/ping";
+    pong = "rt/mantis_bench_rmw/" + std::to_string(getpid()) + "/pong";
+    auto participant = make_participant(domain, localhost_only);
+    WriterOptions wo;
+    wo.max_blocking_time = 10'000'000'000;
+    auto writer = participant->create_writer(ping, kType, bench_qos(), wo);
+    auto reader = participant->create_reader(pong, kType, bench_qos());
+    Waker waker;
+    reader->set_on_data_available([&] { waker.notify(); });
+
+    std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain)};
+    if (!localhost_only) child_args.push_back("--network");
+    for (const auto& a : {std::string("echo"), std::string("--ping"), ping, std::string("--pong"), pong}) {
+      child_args.push_back(a);
+    }
+    std::vector<char*> cargv;
+    for (auto& a : child_args) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    pid_t child = -1;
+    if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, cargv.data(), environ) != 0) {
+      throw std::runtime_error("cannot spawn the echo peer (/proc/self/exe echo)");
+    }
+    std::fprintf(stderr, "mantis-bench-rmw: %s, domain %u, echo pid %d; waiting for discovery\n",
+                 std::string(load_middleware().name()).c_str(), domain, static_cast<int>(child));
+    const auto discovery_deadline = Clock::now() + std::chrono::seconds(30);
+    while (writer->matched_readers() < 1 || reader->matched_writers() < 1) {
+      if (Clock::now() > discovery_deadline) {
+        kill(child, SIGKILL);
+        waitpid(child, nullptr, 0);
+        throw std::runtime_error("echo peer not discovered within 30 s");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+
+    std::vector<Result> results;
+    SerializedSample s;
+    for (std::size_t size : sizes) {
+      std::vector<std::uint8_t> payload(size, 0x5a);
+      payload[0] = 0x00;
+      payload[1] = 0x01;
+      payload[2] = 0x00;
+      payload[3] = 0x00;
+      Result r;
+      r.size = size;
+      std::vector<double> rtts;
+      for (int i = 0; i < warmup + iterations; ++i) {
+        const auto t0 = Clock::now();
+        const Status st = writer->write(payload.data(), payload.size());
+        if (!st.ok()) {
+          throw std::runtime_error(st.message());
+        }
+        // Wait (up to 5 s) for the echo; the waker may also hold a stale
+        // notification, hence the loop.
+        const auto deadline = t0 + std::chrono::seconds(5);
+        bool got = reader->take(s);
+        while (!got && Clock::now() < deadline) {
+          waker.wait(std::chrono::milliseconds(100));
+          got = reader->take(s);
+        }
+        if (!got) {
+          if (i >= warmup) ++r.timeouts;
+          continue;
+        }
+        const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+        if (i >= warmup) rtts.push_back(us);
+      }
+      r.iterations = static_cast<int>(rtts.size());
+      r.p50_us = percentile(rtts, 0.5);
+      r.p90_us = percentile(rtts, 0.9);
+      r.min_us = rtts.empty() ? 0 : *std::min_element(rtts.begin(), rtts.end());
+      r.max_us = rtts.empty() ? 0 : *std::max_element(rtts.begin(), rtts.end());
+      std::fprintf(stderr, "  %zu bytes done\n", size);
+      results.push_back(r);
+    }
+    const std::uint8_t stop[kStopSize] = {0x00, 0x01, 0x00, 0x00};
+    (void)writer->write(stop, sizeof stop);
+    (void)writer->wait_for_acknowledgments(2'000'000'000);
+    int status = 0;
+    waitpid(child, &status, 0);
+
+    if (json) {
+      std::printf("{\"benchmark\":\"rmw_roundtrip\",\"implementation\":\"%s\",\"localhost_only\":%s,\"results\":[",
+                  std::string(load_middleware().name()).c_str(), localhost_only ? "true" : "false");
+      for (std::size_t i = 0; i < results.size(); ++i) {
+        const auto& r = results[i];
+        std::printf("%s{\"size_bytes\":%zu,\"iterations\":%d,\"timeouts\":%d,\"min_us\":%.1f,\"p50_us\":%.1f,"
+                    "\"p90_us\":%.1f,\"max_us\":%.1f,\"throughput_MBps\":%.1f}",
+                    i ? "," : "", r.size, r.iterations, r.timeouts, r.min_us, r.p50_us, r.p90_us, r.max_us,
+                    r.p50_us > 0 ? 2.0 * static_cast<double>(r.size) / r.p50_us : 0.0);
+      }
+      std::printf("]}\n");
+    } else {
+      std::printf("%-12s %6s %8s %10s %10s %10s %10s %12s\n", "size", "n", "timeouts", "min_us", "p50_us", "p90_us",
+                  "max_us", "MB/s(2x/p50)");
+      for (const auto& r : results) {
+        std::printf("%-12zu %6d %8d %10.1f %10.1f %10.1f %10.1f %12.1f\n", r.size, r.iterations, r.timeouts, r.min_us,
+                    r.p50_us, r.p90_us, r.max_us, r.p50_us > 0 ? 2.0 * static_cast<double>(r.size) / r.p50_us : 0.0);
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mantis-bench-rmw: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,836 @@
+// Cyclone DDS 0.10 implementation of the mantis_rmw interface.
+//
+// Structure: one DomainHandle per DDS domain id in use (created with our
+// configuration, see config.hpp), a ParticipantCore per participant that
+// owns the DDS participant and the three builtin-topic readers feeding the
+// graph, and writer/reader objects that hold a shared_ptr to their core so
+// destruction order does not matter. Every Cyclone listener receives a raw
+// pointer to its C++ object; that is safe because each object deletes its
+// DDS entity first in its destructor, and dds_delete() waits for running
+// listener callbacks.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include <dds/dds.h>
+
+#include "config.hpp"
+#include "mantis_rmw/middleware.hpp"
+#include "mantis_rmw/plugin.hpp"
+#include "opaque_type.hpp"
+
+namespace mantis::rmw::cyclone {
+
+namespace {
+
+std::string dds_error(dds_return_t rc) { return std::string(dds_strretcode(rc)) + " (" + std::to_string(rc) + ")"; }
+
+Gid to_gid(const dds_guid_t& g) {
+  Gid gid;
+  static_assert(sizeof(g.v) == Gid::kSize);
+  std::memcpy(gid.data.data(), g.v, Gid::kSize);
+  return gid;
+}
+
+Gid entity_gid(dds_entity_t e) {
+  dds_guid_t g{};
+  const dds_return_t rc = dds_get_guid(e, &g);
+  if (rc != DDS_RETCODE_OK) {
+    throw std::runtime_error("mantis_rmw/cyclonedds: dds_get_guid failed: " + dds_error(rc));
+  }
+  return to_gid(g);
+}
+
+const char* policy_name(uint32_t id) {
+  switch (id) {
+    case DDS_USERDATA_QOS_POLICY_ID: return "user_data";
+    case DDS_DURABILITY_QOS_POLICY_ID: return "durability";
+    case DDS_PRESENTATION_QOS_POLICY_ID: return "presentation";
+    case DDS_DEADLINE_QOS_POLICY_ID: return "deadline";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "latency_budget";
+    case DDS_OWNERSHIP_QOS_POLICY_ID: return "ownership";
+    case DDS_LIVELINESS_QOS_POLICY_ID: return "liveliness";
+    case DDS_RELIABILITY_QOS_POLICY_ID: return "reliability";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "destination_order";
+    case DDS_HISTORY_QOS_POLICY_ID: return "history";
+    case DDS_LIFESPAN_QOS_POLICY_ID: return "lifespan";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "type_consistency";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "data_representation";
+    case DDS_PARTITION_QOS_POLICY_ID: return "partition";
+    default: return "other";
+  }
+}
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+struct ListenerDeleter {
+  void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
+};
+using ListenerPtr = std::unique_ptr<dds_listener_t, ListenerDeleter>;
+
+void validate_names(const std::string& topic, const std::string& type, const QosProfile& qos, const char* what) {
+  if (topic.empty()) {
+    throw std::invalid_argument(std::string(what) + ": DDS topic name is empty");
+  }
+  if (topic.size() > kMaxTopicNameLength) {
+    throw std::invalid_argument(std::string(what) + ": DDS topic name '" + topic.substr(0, 40) + "...' has " +
+                                std::to_string(topic.size()) + " characters, the limit is " +
+                                std::to_string(kMaxTopicNameLength));
+  }
+  if (type.empty()) {
+    throw std::invalid_argument(std::string(what) + ": DDS type name for topic '" + topic + "' is empty");
+  }
+  qos.validate();
+}
+
+QosPtr make_endpoint_qos(const QosProfile& q, bool writer, const std::string& user_data,
+                         DurationNs max_blocking_time, bool ignore_local) {
+  QosPtr qos(dds_create_qos());
+  dds_qset_reliability(qos.get(),
+                       q.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       max_blocking_time);
+  dds_qset_durability(qos.get(),
+                      q.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  if (q.history == History::keep_all) {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+  } else {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, q.depth);
+  }
+  if (writer && q.durability == Durability::transient_local) {
+    // Cyclone keeps durability_service.history (default: keep_last 1) for
+    // late joiners, not the writer's history; make them the same.
+    dds_qset_durability_service(qos.get(), 0,
+                                q.history == History::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                                q.history == History::keep_all ? DDS_LENGTH_UNLIMITED : q.depth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
+  dds_qset_deadline(qos.get(), q.deadline);
+  if (writer) {
+    dds_qset_lifespan(qos.get(), q.lifespan);
+  }
+  dds_liveliness_kind_t lk = DDS_LIVELINESS_AUTOMATIC;
+  if (q.liveliness == Liveliness::manual_by_participant) {
+    lk = DDS_LIVELINESS_MANUAL_BY_PARTICIPANT;
+  } else if (q.liveliness == Liveliness::manual_by_topic) {
+    lk = DDS_LIVELINESS_MANUAL_BY_TOPIC;
+  }
+  dds_qset_liveliness(qos.get(), lk, q.liveliness_lease_duration);
+  if (!user_data.empty()) {
+    dds_qset_userdata(qos.get(), user_data.data(), user_data.size());
+  }
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos.get(), 1, &xcdr1);
+  if (ignore_local) {
+    dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PARTICIPANT);
+  }
+  return qos;
+}
+
+QosProfile qos_from_dds(const dds_qos_t* qos) {
+  QosProfile q;
+  if (qos == nullptr) {
+    return q;
+  }
+  dds_reliability_kind_t rk;
+  dds_duration_t blocking;
+  if (dds_qget_reliability(qos, &rk, &blocking)) {
+    q.reliability = rk == DDS_RELIABILITY_RELIABLE ? Reliability::reliable : Reliability::best_effort;
+  }
+  dds_durability_kind_t dk;
+  if (dds_qget_durability(qos, &dk)) {
+    q.durability = dk == DDS_DURABILITY_VOLATILE ? Durability::volatile_ : Durability::transient_local;
+  }
+  dds_history_kind_t hk;
+  int32_t depth = 0;
+  if (dds_qget_history(qos, &hk, &depth)) {
+    q.history = hk == DDS_HISTORY_KEEP_ALL ? History::keep_all : History::keep_last;
+    q.depth = hk == DDS_HISTORY_KEEP_ALL ? 0 : depth;
+  }
+  dds_duration_t d;
+  if (dds_qget_deadline(qos, &d)) {
+    q.deadline = d;
+  }
+  if (dds_qget_lifespan(qos, &d)) {
+    q.lifespan = d;
+  }
+  dds_liveliness_kind_t lk;
+  if (dds_qget_liveliness(qos, &lk, &d)) {
+    q.liveliness = lk == DDS_LIVELINESS_AUTOMATIC             ? Liveliness::automatic
+                   : lk == DDS_LIVELINESS_MANUAL_BY_PARTICIPANT ? Liveliness::manual_by_participant
+                                                               : Liveliness::manual_by_topic;
+    q.liveliness_lease_duration = d;
+  }
+  return q;
+}
+
+std::string userdata_from_dds(const dds_qos_t* qos) {
+  void* value = nullptr;
+  size_t size = 0;
+  if (qos == nullptr || !dds_qget_userdata(qos, &value, &size) || value == nullptr) {
+    return {};
+  }
+  std::string s(static_cast<const char*>(value), size);
+  dds_free(value);
+  return s;
+}
+
+// Invokes a user callback from a Cyclone thread. An exception must not unwind
+// through Cyclone's C frames: report it on stderr with its message.
+template <typename F, typename... Args>
+void invoke_user_callback(const char* what, const F& f, Args&&... args) noexcept {
+  if (!f) {
+    return;
+  }
+  try {
+    f(std::forward<Args>(args)...);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mantis_rmw/cyclonedds: %s callback threw: %s\n", what, e.what());
+  }
+}
+
+// ---------------------------------------------------------------- domains
+
+struct DomainHandle {
+  dds_entity_t domain = 0;
+  bool localhost_only = false;
+  ~DomainHandle() {
+    if (domain > 0) {
+      dds_delete(domain);
+    }
+  }
+};
+
+class DomainRegistry {
+ public:
+  std::shared_ptr<DomainHandle> acquire(uint32_t domain_id, bool localhost_only) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = domains_.find(domain_id);
+    if (it != domains_.end()) {
+      if (auto existing = it->second.lock()) {
+        if (existing->localhost_only != localhost_only) {
+          throw std::invalid_argument("create_participant: domain " + std::to_string(domain_id) +
+                                      " is already open in this process with localhost_only=" +
+                                      (existing->localhost_only ? "true" : "false"));
+        }
+        return existing;
+      }
+    }
+    const std::string config = domain_config(localhost_only);
+    const dds_entity_t d = dds_create_domain(domain_id, config.c_str());
+    if (d < 0) {
+      throw std::runtime_error("create_participant: cannot create Cyclone DDS domain " + std::to_string(domain_id) +
+                               ": " + dds_error(d) + "; configuration: " + config);
+    }
+    auto handle = std::make_shared<DomainHandle>();
+    handle->domain = d;
+    handle->localhost_only = localhost_only;
+    domains_[domain_id] = handle;
+    return handle;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<uint32_t, std::weak_ptr<DomainHandle>> domains_;
+};
+
+// ------------------------------------------------------------ participant
+
+class ParticipantCore {
+ public:
+  ParticipantCore(std::shared_ptr<DomainHandle> domain, uint32_t domain_id, const ParticipantOptions& options)
+      : domain_(std::move(domain)), domain_id_(domain_id) {
+    QosPtr qos(dds_create_qos());
+    const std::string user_data = "enclave=" + options.enclave + ";" + options.user_data;
+    dds_qset_userdata(qos.get(), user_data.data(), user_data.size());
+    participant_ = dds_create_participant(domain_id, qos.get(), nullptr);
+    if (participant_ < 0) {
+      throw std::runtime_error("create_participant: dds_create_participant on domain " + std::to_string(domain_id) +
+                               " failed: " + dds_error(participant_));
+    }
+    gid_ = entity_gid(participant_);
+  }
+
+  // Separate from the constructor so that a listener firing during creation
+  // sees a fully built object.
+  void start_graph() {
+    graph_thread_ = std::thread([this] { graph_thread_main(); });
+    create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, &ParticipantCore::on_participants);
+    create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSPUBLICATION, &ParticipantCore::on_publications);
+    create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, &ParticipantCore::on_subscriptions);
+  }
+
+  ~ParticipantCore() {
+    // Deletes the builtin readers too, waiting for their listeners.
+    dds_delete(participant_);
+    {
+      std::lock_guard<std::mutex> state(state_mutex_);
+      stop_ = true;
+    }
+    queue_cv_.notify_all();
+    // Never the graph thread itself: ~CycloneParticipant removes the listener
+    // before the participant's last writer or reader can release the core, so
+    // no graph callback can run the destructor.
+    if (graph_thread_.joinable()) {
+      graph_thread_.join();
+    }
+  }
+
+  ParticipantCore(const ParticipantCore&) = delete;
+  ParticipantCore& operator=(const ParticipantCore&) = delete;
+
+  dds_entity_t handle() const { return participant_; }
+  const Gid& gid() const { return gid_; }
+  uint32_t domain_id() const { return domain_id_; }
+
+  // One topic entity per endpoint, created with default QoS (QoS lives on the
+  // endpoints) so topics of the same name never conflict.
+  dds_entity_t create_topic(const std::string& topic, const std::string& type, const char* what) {
+    ddsi_sertype* st = create_opaque_sertype(type);
+    const dds_entity_t t = dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
+    if (t < 0) {
+      ddsi_sertype_unref(st);
+      throw std::runtime_error(std::string(what) + ": cannot create DDS topic '" + topic + "' of type '" + type +
+                               "': " + dds_error(t));
+    }
+    return t;
+  }
+
+  void set_graph_listener(std::function<void(const GraphEvent&)> listener) {
+    std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
+    std::vector<GraphEvent> snapshot;
+    {
+      std::lock_guard<std::mutex> state(state_mutex_);
+      // Queued events are already reflected in known_, so the snapshot
+      // replaces them: nothing is seen twice or missed.
+      queue_.clear();
+      snapshot.reserve(known_.size());
+      for (const auto& [gid, ev] : known_) {
+        snapshot.push_back(ev);
+      }
+    }
+    listener_ = std::move(listener);
+    for (const auto& ev : snapshot) {
+      invoke_user_callback("graph listener", listener_, ev);
+    }
+  }
+
+  std::vector<GraphEvent> graph_snapshot() const {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    std::vector<GraphEvent> out;
+    out.reserve(known_.size());
+    for (const auto& [gid, ev] : known_) {
+      out.push_back(ev);
+    }
+    return out;
+  }
+
+ private:
+  using Handler = void (ParticipantCore::*)(dds_entity_t);
+
+  struct BuiltinArg {
+    ParticipantCore* self;
+    Handler handler;
+  };
+
+  static void on_builtin_data(dds_entity_t reader, void* arg) noexcept {
+    auto* a = static_cast<BuiltinArg*>(arg);
+    (a->self->*(a->handler))(reader);
+  }
+
+  void create_builtin_reader(dds_entity_t builtin_topic, Handler handler) {
+    builtin_args_.push_back(std::make_unique<BuiltinArg>(BuiltinArg{this, handler}));
+    ListenerPtr listener(dds_create_listener(nullptr));
+    dds_lset_data_available_arg(listener.get(), &ParticipantCore::on_builtin_data, builtin_args_.back().get(), true);
+    QosPtr qos(dds_create_qos());
+    dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
+    dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+    const dds_entity_t r = dds_create_reader(participant_, builtin_topic, qos.get(), listener.get());
+    if (r < 0) {
+      throw std::runtime_error("create_participant: cannot create DDS builtin-topic reader: " + dds_error(r));
+    }
+    // Entities that existed before this reader are delivered as historical
+    // data while it is created, possibly without a listener call: take them.
+    on_builtin_data(r, builtin_args_.back().get());
+  }
+
+  // Graph callbacks run on this thread, not on Cyclone's: a callback may then
+  // create or delete entities (which feeds the builtin readers again)
+  // without deadlocking against the listener that produced the event.
+  void graph_thread_main() {
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> state(state_mutex_);
+        queue_cv_.wait(state, [this] { return stop_ || !queue_.empty(); });
+        if (stop_) {
+          return;
+        }
+      }
+      std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
+      std::deque<GraphEvent> batch;
+      {
+        std::lock_guard<std::mutex> state(state_mutex_);
+        if (stop_) {
+          return;
+        }
+        batch.swap(queue_);
+      }
+      for (const auto& ev : batch) {
+        invoke_user_callback("graph listener", listener_, ev);
+      }
+    }
+  }
+
+  template <typename Sample, typename MakeEvent>
+  void drain(dds_entity_t reader, EntityKind kind, MakeEvent make_event) {
+    bool queued = false;
+    {
+      std::lock_guard<std::mutex> state(state_mutex_);
+      constexpr int kBatch = 32;
+      for (;;) {
+        void* samples[kBatch] = {};
+        dds_sample_info_t infos[kBatch];
+        const int n = dds_take(reader, samples, infos, kBatch, kBatch);
+        if (n <= 0) {
+          break;
+        }
+        for (int i = 0; i < n; ++i) {
+          const auto* s = static_cast<const Sample*>(samples[i]);
+          const auto handle_key = std::make_pair(static_cast<int>(kind), infos[i].instance_handle);
+          if (infos[i].valid_data && infos[i].instance_state == DDS_IST_ALIVE) {
+            GraphEvent ev = make_event(*s);
+            ev.kind = kind;
+            ev.alive = true;
+            ev.own = ev.gid.same_participant(gid_);
+            handles_[handle_key] = ev.gid;
+            known_[ev.gid] = ev;
+            queue_.push_back(std::move(ev));
+            queued = true;
+          } else if (infos[i].instance_state != DDS_IST_ALIVE) {
+            Gid gid = to_gid(s->key);
+            if (auto h = handles_.find(handle_key); h != handles_.end()) {
+              gid = h->second;
+              handles_.erase(h);
+            }
+            if (auto k = known_.find(gid); k != known_.end()) {
+              GraphEvent ev = std::move(k->second);
+              known_.erase(k);
+              ev.alive = false;
+              queue_.push_back(std::move(ev));
+              queued = true;
+            }
+          }
+        }
+        dds_return_loan(reader, samples, n);
+        if (n < kBatch) {
+          break;
+        }
+      }
+    }
+    if (queued) {
+      queue_cv_.notify_one();
+    }
+  }
+
+  void on_participants(dds_entity_t reader) {
+    drain<dds_builtintopic_participant_t>(reader, EntityKind::participant, [](const dds_builtintopic_participant_t& p) {
+      GraphEvent ev;
+      ev.gid = to_gid(p.key);
+      ev.participant_gid = ev.gid;
+      ev.user_data = userdata_from_dds(p.qos);
+      return ev;
+    });
+  }
+
+  static GraphEvent endpoint_event(const dds_builtintopic_endpoint_t& e) {
+    GraphEvent ev;
+    ev.gid = to_gid(e.key);
+    ev.participant_gid = to_gid(e.participant_key);
+    ev.topic = e.topic_name != nullptr ? e.topic_name : "";
+    ev.type = e.type_name != nullptr ? e.type_name : "";
+    ev.qos = qos_from_dds(e.qos);
+    ev.user_data = userdata_from_dds(e.qos);
+    return ev;
+  }
+
+  void on_publications(dds_entity_t reader) {
+    drain<dds_builtintopic_endpoint_t>(reader, EntityKind::writer, &ParticipantCore::endpoint_event);
+  }
+  void on_subscriptions(dds_entity_t reader) {
+    drain<dds_builtintopic_endpoint_t>(reader, EntityKind::reader, &ParticipantCore::endpoint_event);
+  }
+
+  std::shared_ptr<DomainHandle> domain_;
+  uint32_t domain_id_;
+  dds_entity_t participant_ = 0;
+  Gid gid_;
+  std::vector<std::unique_ptr<BuiltinArg>> builtin_args_;
+
+  std::mutex dispatch_mutex_;  // serialises graph callbacks; taken before state_mutex_
+  std::function<void(const GraphEvent&)> listener_;  // guarded by dispatch_mutex_
+  mutable std::mutex state_mutex_;  // guards known_, handles_, queue_, stop_
+  std::unordered_map<Gid, GraphEvent> known_;
+  std::deque<GraphEvent> queue_;  // changes not yet delivered to listener_
+  std::condition_variable queue_cv_;
+  bool stop_ = false;
+  std::thread graph_thread_;
+  std::map<std::pair<int, dds_instance_handle_t>, Gid> handles_;
+};
+
+// ------------------------------------------------------------- endpoints
+
+// State and callbacks shared by writers and readers.
+class EndpointBase {
+ protected:
+  EndpointBase(std::shared_ptr<ParticipantCore> core, std::string topic, std::string type, const QosProfile& qos)
+      : core_(std::move(core)), topic_(std::move(topic)), type_(std::move(type)), qos_(qos) {}
+
+  void deliver_matched(uint32_t total, int32_t current, int32_t change) {
+    MatchedStatus st;
+    st.total_count = total;
+    st.current_count = current;
+    st.current_count_change = change;
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    invoke_user_callback("matched", on_matched_, st);
+  }
+
+  void deliver_qos_event(QosEventKind kind, uint32_t total, int32_t change, const char* policy) {
+    QosEvent ev;
+    ev.kind = kind;
+    ev.total_count = total;
+    ev.total_count_change = change;
+    if (policy != nullptr) {
+      ev.policy = policy;
+    }
+    switch (kind) {
+      case QosEventKind::offered_incompatible_qos:
+      case QosEventKind::requested_incompatible_qos: incompatible_.store(total); break;
+      case QosEventKind::sample_lost: sample_lost_.store(total); break;
+      case QosEventKind::offered_deadline_missed:
+      case QosEventKind::requested_deadline_missed: deadline_missed_.store(total); break;
+    }
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    invoke_user_callback("QoS event", on_qos_event_, ev);
+  }
+
+  QosEventCounts counts() const {
+    QosEventCounts c;
+    c.incompatible_qos = incompatible_.load();
+    c.sample_lost = sample_lost_.load();
+    c.deadline_missed = deadline_missed_.load();
+    return c;
+  }
+
+  void set_matched(std::function<void(const MatchedStatus&)> cb) {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    on_matched_ = std::move(cb);
+  }
+  void set_qos_event(std::function<void(const QosEvent&)> cb) {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    on_qos_event_ = std::move(cb);
+  }
+
+  std::shared_ptr<ParticipantCore> core_;
+  std::string topic_;
+  std::string type_;
+  QosProfile qos_;
+  Gid gid_;
+  dds_entity_t topic_entity_ = 0;
+  dds_entity_t entity_ = 0;
+
+  std::mutex callback_mutex_;  // held while a user callback runs
+  std::function<void(const MatchedStatus&)> on_matched_;
+  std::function<void(const QosEvent&)> on_qos_event_;
+  std::atomic<uint32_t> incompatible_{0};
+  std::atomic<uint32_t> sample_lost_{0};
+  std::atomic<uint32_t> deadline_missed_{0};
+};
+
+class CycloneWriter final : public Writer, private EndpointBase {
+ public:
+  CycloneWriter(std::shared_ptr<ParticipantCore> core, const std::string& topic, const std::string& type,
+                const QosProfile& qos, const WriterOptions& options)
+      : EndpointBase(std::move(core), topic, type, qos) {
+    validate_names(topic, type, qos, "create_writer");
+    if (options.max_blocking_time <= 0) {
+      throw std::invalid_argument("create_writer: WriterOptions.max_blocking_time must be > 0 ns, got " +
+                                  std::to_string(options.max_blocking_time));
+    }
+    topic_entity_ = core_->create_topic(topic, type, "create_writer");
+    QosPtr dqos = make_endpoint_qos(qos, true, options.user_data, options.max_blocking_time, false);
+    ListenerPtr listener(dds_create_listener(this));
+    dds_lset_publication_matched(listener.get(), &CycloneWriter::on_publication_matched);
+    dds_lset_offered_incompatible_qos(listener.get(), &CycloneWriter::on_offered_incompatible_qos);
+    dds_lset_offered_deadline_missed(listener.get(), &CycloneWriter::on_offered_deadline_missed);
+    entity_ = dds_create_writer(core_->handle(), topic_entity_, dqos.get(), listener.get());
+    if (entity_ < 0) {
+      const dds_return_t rc = entity_;
+      dds_delete(topic_entity_);
+      throw std::runtime_error("create_writer: dds_create_writer for topic '" + topic + "' failed: " + dds_error(rc));
+    }
+    gid_ = entity_gid(entity_);
+  }
+
+  ~CycloneWriter() override {
+    dds_delete(entity_);
+    dds_delete(topic_entity_);
+  }
+
+  Status write(const std::uint8_t* cdr, std::size_t size, std::int64_t source_timestamp_ns) override {
+    if (cdr == nullptr || size < 4) {
+      return Status::error("write on '" + topic_ + "': a sample needs at least the 4-byte encapsulation header, got " +
+                           std::to_string(cdr == nullptr ? 0 : size) + " bytes");
+    }
+    if (size > UINT32_MAX - 4u) {
+      return Status::error("write on '" + topic_ + "': sample of " + std::to_string(size) +
+                           " bytes exceeds the 4 GiB DDSI limit");
+    }
+    OpaqueSample sample;
+    sample.data = cdr;
+    sample.size = size;
+    const dds_return_t rc = source_timestamp_ns == 0 ? dds_write(entity_, &sample)
+                                                     : dds_write_ts(entity_, &sample, source_timestamp_ns);
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      return Status::error("write on '" + topic_ +
+                           "': timeout: reliable history full of unacknowledged data for longer than max_blocking_time");
+    }
+    if (rc != DDS_RETCODE_OK) {
+      return Status::error("write on '" + topic_ + "': " + dds_error(rc));
+    }
+    return Status::success();
+  }
+
+  Status wait_for_acknowledgments(DurationNs timeout) override {
+    const dds_return_t rc = dds_wait_for_acks(entity_, timeout);
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      return Status::error("wait_for_acknowledgments on '" + topic_ + "': timeout");
+    }
+    if (rc != DDS_RETCODE_OK) {
+      return Status::error("wait_for_acknowledgments on '" + topic_ + "': " + dds_error(rc));
+    }
+    return Status::success();
+  }
+
+  Gid gid() const override { return gid_; }
+  const std::string& topic() const override { return topic_; }
+  const std::string& type() const override { return type_; }
+  const QosProfile& qos() const override { return qos_; }
+
+  std::int32_t matched_readers() const override {
+    dds_publication_matched_status_t st{};
+    if (dds_get_publication_matched_status(entity_, &st) != DDS_RETCODE_OK) {
+      return 0;
+    }
+    return static_cast<std::int32_t>(st.current_count);
+  }
+  void set_on_matched(std::function<void(const MatchedStatus&)> cb) override { set_matched(std::move(cb)); }
+  void set_on_qos_event(std::function<void(const QosEvent&)> cb) override { set_qos_event(std::move(cb)); }
+  QosEventCounts qos_event_counts() const override { return counts(); }
+
+ private:
+  static void on_publication_matched(dds_entity_t, const dds_publication_matched_status_t st, void* arg) noexcept {
+    static_cast<CycloneWriter*>(arg)->deliver_matched(st.total_count, static_cast<int32_t>(st.current_count),
+                                                      st.current_count_change);
+  }
+  static void on_offered_incompatible_qos(dds_entity_t, const dds_offered_incompatible_qos_status_t st,
+                                          void* arg) noexcept {
+    static_cast<CycloneWriter*>(arg)->deliver_qos_event(QosEventKind::offered_incompatible_qos, st.total_count,
+                                                        st.total_count_change, policy_name(st.last_policy_id));
+  }
+  static void on_offered_deadline_missed(dds_entity_t, const dds_offered_deadline_missed_status_t st,
+                                         void* arg) noexcept {
+    static_cast<CycloneWriter*>(arg)->deliver_qos_event(QosEventKind::offered_deadline_missed, st.total_count,
+                                                        st.total_count_change, nullptr);
+  }
+};
+
+class CycloneReader final : public Reader, private EndpointBase {
+ public:
+  CycloneReader(std::shared_ptr<ParticipantCore> core, const std::string& topic, const std::string& type,
+                const QosProfile& qos, const ReaderOptions& options)
+      : EndpointBase(std::move(core), topic, type, qos) {
+    validate_names(topic, type, qos, "create_reader");
+    topic_entity_ = core_->create_topic(topic, type, "create_reader");
+    QosPtr dqos = make_endpoint_qos(qos, false, options.user_data, DDS_INFINITY, options.ignore_local);
+    ListenerPtr listener(dds_create_listener(this));
+    dds_lset_data_available(listener.get(), &CycloneReader::on_data_available);
+    dds_lset_subscription_matched(listener.get(), &CycloneReader::on_subscription_matched);
+    dds_lset_requested_incompatible_qos(listener.get(), &CycloneReader::on_requested_incompatible_qos);
+    dds_lset_sample_lost(listener.get(), &CycloneReader::on_sample_lost);
+    dds_lset_requested_deadline_missed(listener.get(), &CycloneReader::on_requested_deadline_missed);
+    entity_ = dds_create_reader(core_->handle(), topic_entity_, dqos.get(), listener.get());
+    if (entity_ < 0) {
+      const dds_return_t rc = entity_;
+      dds_delete(topic_entity_);
+      throw std::runtime_error("create_reader: dds_create_reader for topic '" + topic + "' failed: " + dds_error(rc));
+    }
+    gid_ = entity_gid(entity_);
+  }
+
+  ~CycloneReader() override {
+    dds_delete(entity_);
+    dds_delete(topic_entity_);
+  }
+
+  bool take(SerializedSample& out) override {
+    for (;;) {
+      OpaqueSample sample;
+      sample.out = &out.data;
+      void* buffers[1] = {&sample};
+      dds_sample_info_t info;
+      const int n = dds_take(entity_, buffers, &info, 1, 1);
+      if (n < 0) {
+        throw std::runtime_error("take on '" + topic_ + "': " + dds_error(n));
+      }
+      if (n == 0) {
+        return false;
+      }
+      if (!info.valid_data) {
+        continue;  // instance-state change (e.g. all writers gone), no data
+      }
+      out.info.source_timestamp_ns = info.source_timestamp;
+      out.info.reception_timestamp_ns = sample.reception_ns;
+      out.info.publication_gid = publication_gid(info.publication_handle);
+      return true;
+    }
+  }
+
+  void set_on_data_available(std::function<void()> cb) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    on_data_ = std::move(cb);
+  }
+
+  Gid gid() const override { return gid_; }
+  const std::string& topic() const override { return topic_; }
+  const std::string& type() const override { return type_; }
+  const QosProfile& qos() const override { return qos_; }
+
+  std::int32_t matched_writers() const override {
+    dds_subscription_matched_status_t st{};
+    if (dds_get_subscription_matched_status(entity_, &st) != DDS_RETCODE_OK) {
+      return 0;
+    }
+    return static_cast<std::int32_t>(st.current_count);
+  }
+  void set_on_matched(std::function<void(const MatchedStatus&)> cb) override { set_matched(std::move(cb)); }
+  void set_on_qos_event(std::function<void(const QosEvent&)> cb) override { set_qos_event(std::move(cb)); }
+  QosEventCounts qos_event_counts() const override { return counts(); }
+
+ private:
+  Gid publication_gid(dds_instance_handle_t handle) {
+    std::lock_guard<std::mutex> lock(gid_cache_mutex_);
+    if (auto it = gid_cache_.find(handle); it != gid_cache_.end()) {
+      return it->second;
+    }
+    Gid gid;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(entity_, handle)) {
+      gid = to_gid(ep->key);
+      dds_builtintopic_free_endpoint(ep);
+      gid_cache_.emplace(handle, gid);
+    }
+    return gid;
+  }
+
+  static void on_data_available(dds_entity_t, void* arg) noexcept {
+    auto* self = static_cast<CycloneReader*>(arg);
+    std::lock_guard<std::mutex> lock(self->callback_mutex_);
+    invoke_user_callback("data available", self->on_data_);
+  }
+  static void on_subscription_matched(dds_entity_t, const dds_subscription_matched_status_t st, void* arg) noexcept {
+    static_cast<CycloneReader*>(arg)->deliver_matched(st.total_count, static_cast<int32_t>(st.current_count),
+                                                      st.current_count_change);
+  }
+  static void on_requested_incompatible_qos(dds_entity_t, const dds_requested_incompatible_qos_status_t st,
+                                            void* arg) noexcept {
+    static_cast<CycloneReader*>(arg)->deliver_qos_event(QosEventKind::requested_incompatible_qos, st.total_count,
+                                                        st.total_count_change, policy_name(st.last_policy_id));
+  }
+  static void on_sample_lost(dds_entity_t, const dds_sample_lost_status_t st, void* arg) noexcept {
+    static_cast<CycloneReader*>(arg)->deliver_qos_event(QosEventKind::sample_lost, st.total_count,
+                                                        st.total_count_change, nullptr);
+  }
+  static void on_requested_deadline_missed(dds_entity_t, const dds_requested_deadline_missed_status_t st,
+                                           void* arg) noexcept {
+    static_cast<CycloneReader*>(arg)->deliver_qos_event(QosEventKind::requested_deadline_missed, st.total_count,
+                                                        st.total_count_change, nullptr);
+  }
+
+  std::function<void()> on_data_;  // guarded by callback_mutex_
+  std::mutex gid_cache_mutex_;
+  std::unordered_map<dds_instance_handle_t, Gid> gid_cache_;
+};
+
+class CycloneParticipant final : public Participant {
+ public:
+  explicit CycloneParticipant(std::shared_ptr<ParticipantCore> core) : core_(std::move(core)) {}
+  ~CycloneParticipant() override {
+    // Writers/readers may outlive this object and keep the DDS participant;
+    // the graph listener must not outlive it.
+    core_->set_graph_listener({});
+  }
+
+  Gid gid() const override { return core_->gid(); }
+  std::uint32_t domain_id() const override { return core_->domain_id(); }
+
+  std::unique_ptr<Writer> create_writer(const std::string& dds_topic, const std::string& dds_type,
+                                        const QosProfile& qos, const WriterOptions& options) override {
+    return std::make_unique<CycloneWriter>(core_, dds_topic, dds_type, qos, options);
+  }
+  std::unique_ptr<Reader> create_reader(const std::string& dds_topic, const std::string& dds_type,
+                                        const QosProfile& qos, const ReaderOptions& options) override {
+    return std::make_unique<CycloneReader>(core_, dds_topic, dds_type, qos, options);
+  }
+  void set_graph_listener(std::function<void(const GraphEvent&)> listener) override {
+    core_->set_graph_listener(std::move(listener));
+  }
+  std::vector<GraphEvent> graph_snapshot() const override { return core_->graph_snapshot(); }
+
+ private:
+  std::shared_ptr<ParticipantCore> core_;
+};
+
+class CycloneMiddleware final : public Middleware {
+ public:
+  std::string_view name() const override { return "cyclonedds"; }
+
+  std::unique_ptr<Participant> create_participant(std::uint32_t domain_id,
+                                                  const ParticipantOptions& options) override {
+    if (domain_id > kMaxDomainId) {
+      throw std::invalid_argument("create_participant: domain id " + std::to_string(domain_id) +
+                                  " is out of range 0.." + std::to_string(kMaxDomainId));
+    }
+    auto domain = domains_.acquire(domain_id, options.localhost_only);
+    auto core = std::make_shared<ParticipantCore>(std::move(domain), domain_id, options);
+    core->start_graph();
+    return std::make_unique<CycloneParticipant>(std::move(core));
+  }
+
+ private:
+  DomainRegistry domains_;
+};
+
+}  // namespace
+
+}  // namespace mantis::rmw::cyclone
+
+extern "C" __attribute__((visibility("default"))) mantis::rmw::Middleware* mantis_rmw_create_middleware(
+    std::uint32_t abi) {
+  if (abi != mantis::rmw::kPluginAbiVersion) {
+    return nullptr;
+  }
+  return new mantis::rmw::cyclone::CycloneMiddleware();
+}

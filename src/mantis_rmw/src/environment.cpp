@@ -1,0 +1,71 @@
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "mantis_rmw/middleware.hpp"
+
+namespace mantis::rmw {
+
+namespace {
+
+std::string getenv_string(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? std::string(v) : std::string();
+}
+
+}  // namespace
+
+std::uint32_t domain_id_from_environment() {
+  const std::string value = getenv_string("ROS_DOMAIN_ID");
+  if (value.empty()) {
+    return 0;
+  }
+  std::size_t consumed = 0;
+  unsigned long id = 0;
+  bool ok = value.find_first_not_of("0123456789") == std::string::npos;
+  if (ok) {
+    try {
+      id = std::stoul(value, &consumed);
+    } catch (const std::out_of_range&) {
+      ok = false;
+    }
+  }
+  if (!ok || consumed != value.size() || id > kMaxDomainId) {
+    throw std::invalid_argument("ROS_DOMAIN_ID='" + value + "': expected an integer in 0.." +
+                                std::to_string(kMaxDomainId));
+  }
+  return static_cast<std::uint32_t>(id);
+}
+
+bool localhost_only_from_environment() {
+  return getenv_string("ROS_LOCALHOST_ONLY") == "1" ||
+         getenv_string("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST";
+}
+
+ParticipantOptions ParticipantOptions::from_environment() {
+  ParticipantOptions options;
+  options.localhost_only = localhost_only_from_environment();
+  return options;
+}
+
+const char* to_string(EntityKind kind) {
+  switch (kind) {
+    case EntityKind::participant: return "participant";
+    case EntityKind::writer: return "writer";
+    case EntityKind::reader: return "reader";
+  }
+  return "unknown";
+}
+
+const char* to_string(QosEventKind kind) {
+  switch (kind) {
+    case QosEventKind::offered_incompatible_qos: return "offered_incompatible_qos";
+    case QosEventKind::requested_incompatible_qos: return "requested_incompatible_qos";
+    case QosEventKind::sample_lost: return "sample_lost";
+    case QosEventKind::offered_deadline_missed: return "offered_deadline_missed";
+    case QosEventKind::requested_deadline_missed: return "requested_deadline_missed";
+  }
+  return "unknown";
+}
+
+}  // namespace mantis::rmw

@@ -1,0 +1,147 @@
+// Two processes on loopback: this test and mantis_rmw_test_peer (an echo).
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mantis_rmw/loader.hpp"
+#include "test_support.hpp"
+
+extern char** environ;
+
+namespace mantis::rmw {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr const char* kType = "mantis_msgs::msg::dds_::Blob_";
+
+// Runs the peer; the destructor kills it if the test did not wait for it.
+class Peer {
+ public:
+  Peer(const std::string& in_topic, const std::string& out_topic, int count) {
+    args_ = {MANTIS_RMW_TEST_PEER, std::to_string(test::test_domain_id()), in_topic, out_topic,
+             std::to_string(count), "60"};
+    std::vector<char*> argv;
+    for (auto& a : args_) {
+      argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, MANTIS_RMW_TEST_PEER, nullptr, nullptr, argv.data(), environ) != 0) {
+      pid_ = -1;
+    }
+  }
+  ~Peer() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  // Exit status, or nullopt if it has not exited within the timeout.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    std::optional<int> result;
+    test::wait_until(
+        [&] {
+          int status = 0;
+          if (waitpid(pid_, &status, WNOHANG) == pid_) {
+            result = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            pid_ = -1;
+            return true;
+          }
+          return false;
+        },
+        timeout);
+    return result;
+  }
+
+ private:
+  std::vector<std::string> args_;
+  pid_t pid_ = -1;
+};
+
+std::unique_ptr<Participant> make_participant() {
+  ParticipantOptions po;
+  po.localhost_only = true;
+  return load_middleware("cyclonedds").create_participant(test::test_domain_id(), po);
+}
+
+TEST(MultiProcess, FourMegabyteSamplesEchoByteIdentical) {
+  const std::string ping = test::unique_topic("ping");
+  const std::string pong = test::unique_topic("pong");
+  constexpr int kCount = 5;
+  auto participant = make_participant();
+  QosProfile qos = QosProfile::default_profile();
+  qos.depth = 2;
+  WriterOptions wo;
+  wo.max_blocking_time = 5'000'000'000;
+  auto writer = participant->create_writer(ping, kType, qos, wo);
+  auto reader = participant->create_reader(pong, kType, qos);
+
+  Peer peer(ping, pong, kCount);
+  ASSERT_TRUE(peer.started());
+  ASSERT_TRUE(test::wait_until([&] { return writer->matched_readers() == 1 && reader->matched_writers() == 1; }, 20s))
+      << "peer process not discovered on loopback";
+
+  SerializedSample s;
+  for (int i = 0; i < kCount; ++i) {
+    const auto payload = test::make_payload(4 * 1024 * 1024 + static_cast<std::size_t>(i), 50 + i);
+    const std::int64_t stamp = 1'000'000'000LL * (i + 1);
+    ASSERT_TRUE(writer->write(payload.data(), payload.size(), stamp).ok()) << "sample " << i;
+    ASSERT_TRUE(test::wait_until([&] { return reader->take(s); }, 20s)) << "no echo of sample " << i;
+    // Sizes 4 MB + i travel padded to a multiple of 4; the header counts the padding.
+    ASSERT_EQ(s.data.size(), (payload.size() + 3) / 4 * 4) << "sample " << i;
+    EXPECT_TRUE(s.data == test::as_transmitted(payload)) << "sample " << i;
+    EXPECT_EQ(s.info.source_timestamp_ns, stamp);
+    EXPECT_FALSE(s.info.publication_gid.same_participant(participant->gid()));
+  }
+  EXPECT_EQ(peer.wait(20s), std::optional<int>(0));
+}
+
+TEST(MultiProcess, RemoteWriterAppearsAndDisappearsInGraph) {
+  const std::string ping = test::unique_topic("graph_ping");
+  const std::string pong = test::unique_topic("graph_pong");
+  auto participant = make_participant();
+  std::mutex m;
+  std::vector<GraphEvent> events;
+  participant->set_graph_listener([&](const GraphEvent& e) {
+    if (e.topic == pong) {
+      std::lock_guard<std::mutex> lock(m);
+      events.push_back(e);
+    }
+  });
+  auto count = [&](bool alive) {
+    std::lock_guard<std::mutex> lock(m);
+    int n = 0;
+    for (const auto& e : events) {
+      n += (e.kind == EntityKind::writer && e.alive == alive && !e.own) ? 1 : 0;
+    }
+    return n;
+  };
+  auto writer = participant->create_writer(ping, kType, QosProfile::default_profile());
+  Peer peer(ping, pong, 1);
+  ASSERT_TRUE(peer.started());
+  ASSERT_TRUE(test::wait_until([&] { return count(true) == 1; }, 20s));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(events.front().type, kType);
+    EXPECT_NE(events.front().participant_gid, participant->gid());
+  }
+  ASSERT_TRUE(test::wait_until([&] { return writer->matched_readers() == 1; }, 20s));
+  const auto p = test::make_payload(16, 9);
+  ASSERT_TRUE(writer->write(p.data(), p.size()).ok());
+  EXPECT_EQ(peer.wait(20s), std::optional<int>(0));
+  EXPECT_TRUE(test::wait_until([&] { return count(false) == 1; }, 20s)) << "peer's writer never reported gone";
+  participant->set_graph_listener({});
+}
+
+}  // namespace
+}  // namespace mantis::rmw
