@@ -17,7 +17,7 @@ APT_PACKAGES=(
   python3-colcon-defaults python3-colcon-metadata python3-colcon-library-path
   python3-colcon-bash python3-colcon-recursive-crawl python3-colcon-package-information
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   libzstd-dev liblz4-dev
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev
   libembree-dev libpcl-dev libceres-dev libompl-dev libfcl-dev liboctomap-dev
