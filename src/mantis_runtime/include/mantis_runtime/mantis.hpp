@@ -1,0 +1,21 @@
+// Umbrella header of the Mantis runtime.
+#pragma once
+
+#include "mantis_runtime/callback_group.hpp"
+#include "mantis_runtime/client.hpp"
+#include "mantis_runtime/clock.hpp"
+#include "mantis_runtime/context.hpp"
+#include "mantis_runtime/executor.hpp"
+#include "mantis_runtime/generic.hpp"
+#include "mantis_runtime/graph.hpp"
+#include "mantis_runtime/logging.hpp"
+#include "mantis_runtime/message_info.hpp"
+#include "mantis_runtime/names.hpp"
+#include "mantis_runtime/node.hpp"
+#include "mantis_runtime/node_options.hpp"
+#include "mantis_runtime/parameter_value.hpp"
+#include "mantis_runtime/publisher.hpp"
+#include "mantis_runtime/qos.hpp"
+#include "mantis_runtime/service.hpp"
+#include "mantis_runtime/subscription.hpp"
+#include "mantis_runtime/timer.hpp"
