@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.16)
+project(mantis_scanner LANGUAGES CXX)
+
+find_package(mantis_cmake REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+# ---- library ---------------------------------------------------------------------------------
+add_library(mantis_scanner
+  src/camera_model.cpp
+  src/stripe.cpp
+  src/triangulation.cpp
+  src/calibration.cpp
+  src/rigid_fit.cpp
+  src/stage_refinement.cpp
+  src/device.cpp
+  src/serial_stage.cpp
+  src/ply.cpp)
+add_library(mantis_scanner::mantis_scanner ALIAS mantis_scanner)
+mantis_target_defaults(mantis_scanner)
+target_include_directories(mantis_scanner PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mantis_scanner
+  PUBLIC opencv_core Eigen3::Eigen
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_videoio Ceres::ceres yaml-cpp
+    Threads::Threads)
+target_include_directories(mantis_scanner PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# ---- verbs -----------------------------------------------------------------------------------
+add_executable(mantis-scanner src/tools/mantis_scanner_main.cpp)
+mantis_target_defaults(mantis-scanner)
+target_link_libraries(mantis-scanner PRIVATE mantis_scanner opencv_imgcodecs CLI11::CLI11 spdlog::spdlog)
+mantis_install_verb(mantis-scanner)
+
+# Synthetic scenes (pinhole camera, rotating laser plane, plane / box / cylinder): shared by the
+# tests and the benchmark, not part of the installed library.
+add_library(mantis_scanner_synthetic STATIC test/support/synthetic_scene.cpp)
+mantis_target_defaults(mantis_scanner_synthetic)
+target_include_directories(mantis_scanner_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test/support)
+target_link_libraries(mantis_scanner_synthetic PUBLIC mantis_scanner PRIVATE opencv_imgproc)
+
+add_executable(mantis-bench-scanner bench/bench_scanner.cpp)
+mantis_target_defaults(mantis-bench-scanner)
+target_link_libraries(mantis-bench-scanner PRIVATE mantis_scanner mantis_scanner_synthetic CLI11::CLI11)
+mantis_install_verb(mantis-bench-scanner)
+
+# ---- install / export ------------------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/ DESTINATION include)
+install(TARGETS mantis_scanner EXPORT mantis_scannerTargets
+  ARCHIVE DESTINATION lib LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
+install(EXPORT mantis_scannerTargets NAMESPACE mantis_scanner:: DESTINATION share/mantis_scanner/cmake)
+configure_package_config_file(cmake/mantis_scannerConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/mantis_scannerConfig.cmake
+  INSTALL_DESTINATION share/mantis_scanner/cmake)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mantis_scannerConfig.cmake DESTINATION share/mantis_scanner/cmake)
+
+# ---- tests -----------------------------------------------------------------------------------
+if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  enable_testing()
+  set(_libs mantis_scanner mantis_scanner_synthetic opencv_imgcodecs opencv_imgproc opencv_calib3d)
+  mantis_add_gtest(test_camera_model test/test_camera_model.cpp LIBS ${_libs} TIMEOUT 60)
+  mantis_add_gtest(test_stripe test/test_stripe.cpp LIBS ${_libs} TIMEOUT 60)
+  mantis_add_gtest(test_triangulation test/test_triangulation.cpp LIBS ${_libs} TIMEOUT 120)
+  mantis_add_gtest(test_calibration test/test_calibration.cpp LIBS ${_libs} TIMEOUT 120)
+  mantis_add_gtest(test_stage_refinement test/test_stage_refinement.cpp LIBS ${_libs} TIMEOUT 120)
+  mantis_add_gtest(test_rigid_fit test/test_rigid_fit.cpp LIBS ${_libs} TIMEOUT 60)
+  mantis_add_gtest(test_device test/test_device.cpp LIBS ${_libs} util TIMEOUT 60)
+  mantis_add_gtest(test_ply test/test_ply.cpp LIBS ${_libs} TIMEOUT 60)
+  mantis_add_gtest(test_real_data test/test_real_data.cpp LIBS ${_libs} TIMEOUT 240)
+endif()
