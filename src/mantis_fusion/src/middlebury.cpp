@@ -1,0 +1,103 @@
+#include "mantis_fusion/middlebury.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc.hpp>
+
+namespace mantis_fusion {
+
+namespace {
+
+cv::Mat read_image(const std::string& path, int flags, int expected_type) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error("Middlebury: missing file " + path);
+  cv::Mat m = cv::imread(path, flags);
+  if (m.empty()) throw std::runtime_error("Middlebury: cannot decode image " + path);
+  if (m.type() != expected_type) {
+    throw std::runtime_error("Middlebury: " + path + " has OpenCV type " + std::to_string(m.type()) +
+                             ", expected " + std::to_string(expected_type));
+  }
+  return m;
+}
+
+}  // namespace
+
+double rmse(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.channels() != 1 || b.channels() != 1) {
+    throw std::invalid_argument("rmse: images must be single-channel and of equal size");
+  }
+  cv::Mat fa, fb;
+  a.convertTo(fa, CV_64F);
+  b.convertTo(fb, CV_64F);
+  cv::Mat d = fa - fb;
+  return std::sqrt(cv::mean(d.mul(d))[0]);
+}
+
+MiddleburyReport evaluate_middlebury(const std::string& dir, const MiddleburyOptions& options,
+                                     const std::function<void(const MiddleburyCase&)>& progress) {
+  if (options.scenes.empty() || options.factors.empty()) {
+    throw std::invalid_argument("evaluate_middlebury: scenes and factors must not be empty");
+  }
+  MiddleburyReport report;
+  std::map<std::string, double> log_sum;
+  for (const std::string& scene : options.scenes) {
+    const std::string sdir = dir + "/" + scene + "/";
+    cv::Mat gt = read_image(sdir + "gt.png", cv::IMREAD_GRAYSCALE, CV_8UC1);
+    cv::Mat color = read_image(sdir + "color.png", cv::IMREAD_COLOR, CV_8UC3);
+    if (color.size() != gt.size()) throw std::runtime_error("Middlebury: " + sdir + "color.png size differs from gt.png");
+    for (int k : options.factors) {
+      if (k < 1) throw std::invalid_argument("evaluate_middlebury: factor must be >= 1");
+      const std::string dpath = sdir + "depth_x" + std::to_string(k) + "_noisy.png";
+      cv::Mat low = read_image(dpath, cv::IMREAD_GRAYSCALE, CV_8UC1);
+      if (low.cols * k != gt.cols || low.rows * k != gt.rows) {
+        throw std::runtime_error("Middlebury: " + dpath + " is " + std::to_string(low.cols) + "x" +
+                                 std::to_string(low.rows) + ", expected gt size / " + std::to_string(k));
+      }
+      cv::Mat g = gt, c = color, lo = low;
+      if (options.crop > 0) {
+        // Centred crop aligned to the measurement blocks.
+        const int cw = std::min(options.crop, gt.cols) / k * k, chh = std::min(options.crop, gt.rows) / k * k;
+        const int x0 = (gt.cols - cw) / 2 / k * k, y0 = (gt.rows - chh) / 2 / k * k;
+        g = gt(cv::Rect(x0, y0, cw, chh)).clone();
+        c = color(cv::Rect(x0, y0, cw, chh)).clone();
+        lo = low(cv::Rect(x0 / k, y0 / k, cw / k, chh / k)).clone();
+      }
+      MiddleburyCase mc;
+      mc.scene = scene;
+      mc.factor = k;
+      cv::Mat bilinear, bicubic, jbf, guided;
+      cv::resize(lo, bilinear, g.size(), 0, 0, cv::INTER_LINEAR);
+      cv::resize(lo, bicubic, g.size(), 0, 0, cv::INTER_CUBIC);
+      cv::ximgproc::jointBilateralFilter(c, bicubic, jbf, 9, 25.0, 9.0);
+      cv::ximgproc::guidedFilter(c, bicubic, guided, 8, (0.1 * 255.0) * (0.1 * 255.0));
+      mc.rmse["bilinear"] = rmse(bilinear, g);
+      mc.rmse["bicubic"] = rmse(bicubic, g);
+      mc.rmse["joint_bilateral"] = rmse(jbf, g);
+      mc.rmse["guided"] = rmse(guided, g);
+      if (options.run_mrf) {
+        cv::Mat lof;
+        lo.convertTo(lof, CV_32F);
+        MrfSolver solver(lof, c, k, options.mrf);
+        const MrfStatus st = solver.solve(options.mrf_budget);
+        // The MRF result is compared as float (not re-quantised to 8 bits), clamped to [0, 255].
+        cv::Mat d = solver.depth();
+        cv::min(cv::max(d, 0.0), 255.0, d);
+        mc.rmse["mrf"] = rmse(d, g);
+        mc.mrf_seconds = st.seconds;
+        mc.mrf_cg_iterations = st.cg_iterations;
+      }
+      for (const auto& [name, v] : mc.rmse) log_sum[name] += std::log(std::max(v, 1e-12));
+      report.cases.push_back(mc);
+      if (progress) progress(report.cases.back());
+    }
+  }
+  for (const auto& [name, s] : log_sum) {
+    report.geomean_rmse[name] = std::exp(s / static_cast<double>(report.cases.size()));
+  }
+  return report;
+}
+
+}  // namespace mantis_fusion

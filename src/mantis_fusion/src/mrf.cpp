@@ -1,0 +1,647 @@
+#include "mantis_fusion/mrf.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+namespace mantis_fusion {
+
+// Why matrix-free CG rather than an assembled Eigen::SparseMatrix: the system matrix is a fixed
+// 13-point stencil (second differences squared) plus a block-constant data term whose coefficients
+// change at every reweighting. Assembling and factoring-free solving a 1.5 M-unknown sparse matrix
+// each outer iteration would cost several CG iterations' worth of time and ~20x the memory traffic of
+// applying the stencil directly on the image rows, which also parallelises trivially over rows.
+
+void MrfParams::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(std::isfinite(v) && v > 0.0)) {
+      throw std::invalid_argument(std::string("MrfParams.") + name + " must be positive and finite, got " +
+                                  std::to_string(v));
+    }
+  };
+  positive(smoothness_weight, "smoothness_weight");
+  if (!(smoothness_scale_exponent >= 0.0 && smoothness_scale_exponent <= 4.0)) {
+    throw std::invalid_argument("MrfParams.smoothness_scale_exponent must be in [0, 4], got " +
+                                std::to_string(smoothness_scale_exponent));
+  }
+  if (!(std::isfinite(noise_sigma) && noise_sigma >= 0.0)) {
+    throw std::invalid_argument("MrfParams.noise_sigma must be >= 0 (0 = estimate), got " +
+                                std::to_string(noise_sigma));
+  }
+  positive(data_huber, "data_huber");
+  positive(smooth_huber, "smooth_huber");
+  positive(edge_sigma, "edge_sigma");
+  if (!(guide_blur_sigma >= 0.0 && std::isfinite(guide_blur_sigma))) {
+    throw std::invalid_argument("MrfParams.guide_blur_sigma must be >= 0");
+  }
+  if (!(min_edge_weight > 0.0 && min_edge_weight <= 1.0)) {
+    throw std::invalid_argument("MrfParams.min_edge_weight must be in (0, 1], got " + std::to_string(min_edge_weight));
+  }
+  if (cg_iterations_per_reweight < 1) {
+    throw std::invalid_argument("MrfParams.cg_iterations_per_reweight must be >= 1");
+  }
+  if (coarse_outer_iterations < 0) {
+    throw std::invalid_argument("MrfParams.coarse_outer_iterations must be >= 0");
+  }
+  if (!(convergence_tolerance >= 0.0)) {
+    throw std::invalid_argument("MrfParams.convergence_tolerance must be >= 0");
+  }
+  if (threads < 0) {
+    throw std::invalid_argument("MrfParams.threads must be >= 0 (0 = OpenMP default)");
+  }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+inline double huber(double r, double delta) {
+  const double a = std::abs(r);
+  return a <= delta ? 0.5 * r * r : delta * (a - 0.5 * delta);
+}
+inline float huber_weight(float r, float delta) {
+  const float a = std::abs(r);
+  return a <= delta ? 1.0f : delta / a;
+}
+
+/// One raster of the coarse-to-fine pyramid. Block size k: each measurement covers k x k pixels.
+struct Level {
+  int w = 0, h = 0, k = 1;
+  std::vector<float> eh, ev;      // lambda_l * edge weight of the horizontal / vertical second difference
+  std::vector<float> ah, av;      // eh, ev times the current Huber IRLS weight
+  std::vector<float> ad;          // per measurement: confidence times Huber IRLS weight
+  std::vector<float> b, inv_diag; // right-hand side and Jacobi preconditioner of the current quadratic
+  std::vector<float> x;           // iterate
+  cv::Mat guide;                  // guide at this level's raster, CV_32FC(channels)
+  std::vector<float> r, z, p, q, sh, sv, m, x_prev;  // CG and stencil scratch
+};
+
+/// Fills NaN entries of a CV_32FC1 image by push-pull interpolation (average of valid values over a
+/// pyramid, pulled back bilinearly). An image with no valid value is filled with `fallback`.
+cv::Mat fill_missing(const cv::Mat& src, float fallback) {
+  cv::Mat valid = (src == src);  // false at NaN
+  if (cv::countNonZero(valid) == src.rows * src.cols) return src.clone();
+  if (cv::countNonZero(valid) == 0) return cv::Mat(src.size(), CV_32FC1, cv::Scalar(fallback));
+  const int cw = (src.cols + 1) / 2, chh = (src.rows + 1) / 2;
+  cv::Mat coarse(chh, cw, CV_32FC1);
+  for (int y = 0; y < chh; ++y) {
+    for (int x = 0; x < cw; ++x) {
+      double s = 0.0;
+      int n = 0;
+      for (int dy = 0; dy < 2; ++dy) {
+        for (int dx = 0; dx < 2; ++dx) {
+          const int yy = 2 * y + dy, xx = 2 * x + dx;
+          if (yy >= src.rows || xx >= src.cols) continue;
+          const float v = src.at<float>(yy, xx);
+          if (v == v) {
+            s += v;
+            ++n;
+          }
+        }
+      }
+      coarse.at<float>(y, x) = n > 0 ? static_cast<float>(s / n) : std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  cv::Mat coarse_filled = fill_missing(coarse, fallback);
+  cv::Mat up;
+  cv::resize(coarse_filled, up, cv::Size(cw * 2, chh * 2), 0, 0, cv::INTER_LINEAR);
+  cv::Mat out = src.clone();
+  for (int y = 0; y < src.rows; ++y) {
+    for (int x = 0; x < src.cols; ++x) {
+      float& v = out.at<float>(y, x);
+      if (v != v) v = up.at<float>(y, x);
+    }
+  }
+  return out;
+}
+
+/// Robust noise estimate: second differences of pure noise have variance 6 sigma^2.
+double estimate_noise_sigma(const cv::Mat& z) {
+  std::vector<float> d;
+  d.reserve(static_cast<size_t>(z.rows) * z.cols * 2);
+  for (int y = 0; y < z.rows; ++y) {
+    for (int x = 0; x < z.cols; ++x) {
+      const float c = z.at<float>(y, x);
+      if (c != c) continue;
+      if (x > 0 && x + 1 < z.cols) {
+        const float l = z.at<float>(y, x - 1), r = z.at<float>(y, x + 1);
+        if (l == l && r == r) d.push_back(std::abs(l - 2 * c + r));
+      }
+      if (y > 0 && y + 1 < z.rows) {
+        const float u = z.at<float>(y - 1, x), dn = z.at<float>(y + 1, x);
+        if (u == u && dn == dn) d.push_back(std::abs(u - 2 * c + dn));
+      }
+    }
+  }
+  if (d.size() < 16) return 0.0;
+  auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return 1.4826 * static_cast<double>(*mid) / std::sqrt(6.0);
+}
+
+}  // namespace
+
+struct MrfSolver::Impl {
+  MrfParams params;
+  int scale = 1;
+  int wd = 0, hd = 0;           // measurement raster
+  std::vector<float> zdat;      // measurements (0 where missing)
+  std::vector<float> conf;      // confidence (0 where missing)
+  cv::Mat depth_in;             // measurements as given (for initialisation)
+  std::vector<Level> levels;    // levels[0] = full scale, back() = coarsest
+  double sigma = 1.0;
+  float delta_d = 1.0f, delta_s = 1.0f;
+  int nthreads = 1;
+  bool initialised = false;
+  bool converged = false;
+  double energy_now = 0.0;
+  long cg_total = 0;
+  long outer_total = 0;
+  double seconds_total = 0.0;
+  std::vector<MrfTrace> traces;
+
+  // Budget bookkeeping for the current call.
+  Clock::time_point call_start;
+  double call_seconds_limit = 0.0;
+  long call_cg_left = 0;
+  double seconds_before_call = 0.0;
+
+  bool out_of_budget() const {
+    if (call_cg_left <= 0) return true;
+    const double el = std::chrono::duration<double>(Clock::now() - call_start).count();
+    return el >= call_seconds_limit;
+  }
+  double elapsed_total() const {
+    return seconds_before_call + std::chrono::duration<double>(Clock::now() - call_start).count();
+  }
+
+  void build_levels(const cv::Mat& guide) {
+    std::vector<int> ks{scale};
+    while (ks.back() > 1 && ks.back() % 2 == 0) ks.push_back(ks.back() / 2);
+    if (ks.back() != 1) ks.push_back(1);
+    levels.resize(ks.size());
+    cv::Mat guide_f;
+    guide.convertTo(guide_f, CV_32F);
+    for (size_t l = 0; l < ks.size(); ++l) {
+      Level& lv = levels[l];
+      lv.k = ks[l];
+      lv.w = wd * lv.k;
+      lv.h = hd * lv.k;
+      cv::Mat g;
+      if (l == 0) {
+        g = guide_f;
+      } else {
+        cv::resize(guide_f, g, cv::Size(lv.w, lv.h), 0, 0, cv::INTER_AREA);
+      }
+      lv.guide = g;
+      if (params.guide_blur_sigma > 0.0) {
+        // Edge-preserving smoothing (bilateral): removes fine texture, keeps strong colour edges.
+        cv::Mat blurred;  // a new buffer: g is shared with lv.guide (used unfiltered for upsampling)
+        cv::bilateralFilter(g, blurred, -1, 2.0 * params.edge_sigma, params.guide_blur_sigma);
+        g = blurred;
+      }
+      const size_t n = static_cast<size_t>(lv.w) * lv.h;
+      lv.eh.assign(n, 0.0f);
+      lv.ev.assign(n, 0.0f);
+      // lambda per pixel grows with the block size squared (see mrf.hpp).
+      const float lambda = static_cast<float>(params.smoothness_weight * std::pow(static_cast<double>(lv.k), params.smoothness_scale_exponent));
+      const float inv2s2 = static_cast<float>(1.0 / (2.0 * params.edge_sigma * params.edge_sigma));
+      const float wmin = static_cast<float>(params.min_edge_weight);
+      const int ch = g.channels();
+      auto diff2 = [&](const float* a, const float* b) {
+        float s = 0.0f;
+        for (int c = 0; c < ch; ++c) s += (a[c] - b[c]) * (a[c] - b[c]);
+        return s;
+      };
+      for (int y = 0; y < lv.h; ++y) {
+        const float* row = g.ptr<float>(y);
+        for (int x = 0; x < lv.w; ++x) {
+          const size_t i = static_cast<size_t>(y) * lv.w + x;
+          const float* c = row + x * ch;
+          if (x > 0 && x + 1 < lv.w) {
+            const float e = diff2(c, c - ch) + diff2(c, c + ch);
+            lv.eh[i] = lambda * std::max(wmin, std::exp(-e * inv2s2));
+          }
+          if (y > 0 && y + 1 < lv.h) {
+            const float e = diff2(c, g.ptr<float>(y - 1) + x * ch) + diff2(c, g.ptr<float>(y + 1) + x * ch);
+            lv.ev[i] = lambda * std::max(wmin, std::exp(-e * inv2s2));
+          }
+        }
+      }
+      lv.ah.resize(n);
+      lv.av.resize(n);
+      lv.b.resize(n);
+      lv.inv_diag.resize(n);
+      lv.r.resize(n);
+      lv.z.resize(n);
+      lv.p.resize(n);
+      lv.q.resize(n);
+      lv.sh.resize(n);
+      lv.sv.resize(n);
+      lv.m.resize(static_cast<size_t>(wd) * hd);
+      lv.ad.resize(static_cast<size_t>(wd) * hd);
+    }
+  }
+
+  /// m_j = mean of x over block j.
+  void block_means(const Level& lv, const float* x, float* m) const {
+    const int k = lv.k;
+    const float inv = 1.0f / static_cast<float>(k * k);
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int j = 0; j < hd; ++j) {
+      float* mr = m + static_cast<size_t>(j) * wd;
+      for (int i = 0; i < wd; ++i) mr[i] = 0.0f;
+      for (int dy = 0; dy < k; ++dy) {
+        const float* xr = x + static_cast<size_t>(j * k + dy) * lv.w;
+        for (int i = 0; i < wd; ++i) {
+          float s = 0.0f;
+          for (int dx = 0; dx < k; ++dx) s += xr[i * k + dx];
+          mr[i] += s;
+        }
+      }
+      for (int i = 0; i < wd; ++i) mr[i] *= inv;
+    }
+  }
+
+  /// y = A p for the current quadratic of level lv; returns p . A p.
+  double apply(Level& lv, const float* p, float* y) {
+    const int w = lv.w, h = lv.h, k = lv.k;
+    float* sh = lv.sh.data();
+    float* sv = lv.sv.data();
+    const float* ah = lv.ah.data();
+    const float* av = lv.av.data();
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int yy = 0; yy < h; ++yy) {
+      const size_t o = static_cast<size_t>(yy) * w;
+      const float* pr = p + o;
+      float* shr = sh + o;
+      float* svr = sv + o;
+      shr[0] = 0.0f;
+      shr[w - 1] = 0.0f;
+      for (int x = 1; x + 1 < w; ++x) shr[x] = ah[o + x] * (pr[x - 1] - 2.0f * pr[x] + pr[x + 1]);
+      if (yy > 0 && yy + 1 < h) {
+        const float* pu = pr - w;
+        const float* pd = pr + w;
+        for (int x = 0; x < w; ++x) svr[x] = av[o + x] * (pu[x] - 2.0f * pr[x] + pd[x]);
+      } else {
+        for (int x = 0; x < w; ++x) svr[x] = 0.0f;
+      }
+    }
+    block_means(lv, p, lv.m.data());
+    const float inv_k2 = 1.0f / static_cast<float>(k * k);
+    const float* m = lv.m.data();
+    const float* ad = lv.ad.data();
+    double pap = 0.0;
+#pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : pap)
+    for (int yy = 0; yy < h; ++yy) {
+      const size_t o = static_cast<size_t>(yy) * w;
+      const float* shr = sh + o;
+      const float* svr = sv + o;
+      const float* svu = yy > 0 ? svr - w : nullptr;
+      const float* svd = yy + 1 < h ? svr + w : nullptr;
+      const size_t jo = static_cast<size_t>(yy / k) * wd;
+      float* yr = y + o;
+      const float* pr = p + o;
+      double acc = 0.0;
+      for (int x = 0; x < w; ++x) {
+        float v = -2.0f * shr[x] - 2.0f * svr[x];
+        if (x > 0) v += shr[x - 1];
+        if (x + 1 < w) v += shr[x + 1];
+        if (svu) v += svu[x];
+        if (svd) v += svd[x];
+        const size_t j = jo + static_cast<size_t>(x / k);
+        v += ad[j] * m[j] * inv_k2;
+        yr[x] = v;
+        acc += static_cast<double>(v) * pr[x];
+      }
+      pap += acc;
+    }
+    return pap;
+  }
+
+  /// Full energy of x on level lv (the level's own lambda; levels[0] gives the problem's energy).
+  double level_energy(const Level& lv, const float* x, std::vector<float>& m_scratch) const {
+    const int w = lv.w, h = lv.h;
+    m_scratch.resize(static_cast<size_t>(wd) * hd);
+    block_means(lv, x, m_scratch.data());
+    double e = 0.0;
+    const double dd = delta_d, ds = delta_s;
+    for (size_t j = 0; j < m_scratch.size(); ++j) {
+      if (conf[j] > 0.0f) e += conf[j] * huber(m_scratch[j] - zdat[j], dd);
+    }
+    double es = 0.0;
+#pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : es)
+    for (int yy = 0; yy < h; ++yy) {
+      const size_t o = static_cast<size_t>(yy) * w;
+      const float* xr = x + o;
+      double acc = 0.0;
+      for (int xx = 1; xx + 1 < w; ++xx) acc += lv.eh[o + xx] * huber(xr[xx - 1] - 2.0f * xr[xx] + xr[xx + 1], ds);
+      if (yy > 0 && yy + 1 < h) {
+        for (int xx = 0; xx < w; ++xx) acc += lv.ev[o + xx] * huber(xr[xx - w] - 2.0f * xr[xx] + xr[xx + w], ds);
+      }
+      es += acc;
+    }
+    return e + es;
+  }
+
+  /// Builds the quadratic majoriser of the energy at lv.x: IRLS weights, rhs, preconditioner.
+  void reweight(Level& lv) {
+    const int w = lv.w, h = lv.h, k = lv.k;
+    const float* x = lv.x.data();
+    block_means(lv, x, lv.m.data());
+    const float inv_k2 = 1.0f / static_cast<float>(k * k);
+    for (size_t j = 0; j < lv.ad.size(); ++j) {
+      lv.ad[j] = conf[j] > 0.0f ? conf[j] * huber_weight(lv.m[j] - zdat[j], delta_d) : 0.0f;
+    }
+    const float ds = delta_s;
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int yy = 0; yy < h; ++yy) {
+      const size_t o = static_cast<size_t>(yy) * w;
+      const float* xr = x + o;
+      lv.ah[o] = 0.0f;
+      lv.ah[o + w - 1] = 0.0f;
+      for (int xx = 1; xx + 1 < w; ++xx) {
+        lv.ah[o + xx] = lv.eh[o + xx] * huber_weight(xr[xx - 1] - 2.0f * xr[xx] + xr[xx + 1], ds);
+      }
+      for (int xx = 0; xx < w; ++xx) {
+        lv.av[o + xx] = (yy > 0 && yy + 1 < h)
+                            ? lv.ev[o + xx] * huber_weight(xr[xx - w] - 2.0f * xr[xx] + xr[xx + w], ds)
+                            : 0.0f;
+      }
+    }
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int yy = 0; yy < h; ++yy) {
+      const size_t o = static_cast<size_t>(yy) * w;
+      const size_t jo = static_cast<size_t>(yy / k) * wd;
+      for (int xx = 0; xx < w; ++xx) {
+        const size_t i = o + xx;
+        float d = 4.0f * lv.ah[i] + 4.0f * lv.av[i];
+        if (xx > 0) d += lv.ah[i - 1];
+        if (xx + 1 < w) d += lv.ah[i + 1];
+        if (yy > 0) d += lv.av[i - w];
+        if (yy + 1 < h) d += lv.av[i + w];
+        const size_t j = jo + static_cast<size_t>(xx / k);
+        d += lv.ad[j] * inv_k2 * inv_k2;
+        lv.inv_diag[i] = d > 0.0f ? 1.0f / d : 0.0f;
+        lv.b[i] = lv.ad[j] * zdat[j] * inv_k2;
+      }
+    }
+  }
+
+  /// Runs up to n preconditioned CG iterations on the current quadratic from lv.x (stops early on
+  /// budget exhaustion when `budgeted`). Returns the number of iterations done.
+  int conjugate_gradient(Level& lv, int n, bool budgeted) {
+    const size_t sz = lv.x.size();
+    float* x = lv.x.data();
+    float* r = lv.r.data();
+    float* z = lv.z.data();
+    float* p = lv.p.data();
+    float* q = lv.q.data();
+    const float* md = lv.inv_diag.data();
+    const float* b = lv.b.data();
+    const long isz = static_cast<long>(sz);
+    apply(lv, x, q);
+    double rz = 0.0;
+#pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : rz)
+    for (long i = 0; i < isz; ++i) {
+      r[i] = b[i] - q[i];
+      z[i] = md[i] * r[i];
+      p[i] = z[i];
+      rz += static_cast<double>(r[i]) * z[i];
+    }
+    int it = 0;
+    for (; it < n; ++it) {
+      if (budgeted && out_of_budget()) break;
+      if (!(rz > 1e-30)) break;
+      const double pap = apply(lv, p, q);
+      if (!(pap > 0.0)) break;
+      const float alpha = static_cast<float>(rz / pap);
+      double rz_new = 0.0;
+#pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : rz_new)
+      for (long i = 0; i < isz; ++i) {
+        x[i] += alpha * p[i];
+        r[i] -= alpha * q[i];
+        z[i] = md[i] * r[i];
+        rz_new += static_cast<double>(r[i]) * z[i];
+      }
+      const float beta = static_cast<float>(rz_new / rz);
+      rz = rz_new;
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+      for (long i = 0; i < isz; ++i) p[i] = z[i] + beta * p[i];
+      if (budgeted) --call_cg_left;
+    }
+    return it;
+  }
+
+  /// Initialises fine.x from coarse.x by joint bilateral upsampling (Kopf et al. 2007): each fine
+  /// pixel averages the 3x3 nearest coarse pixels with a spatial Gaussian times a colour-similarity
+  /// weight, so interpolation does not blur depth across colour edges.
+  void joint_bilateral_upsample(const Level& coarse, Level& fine) const {
+    const double rx = static_cast<double>(coarse.w) / fine.w, ry = static_cast<double>(coarse.h) / fine.h;
+    const int ch = fine.guide.channels();
+    const float inv2s2 = static_cast<float>(1.0 / (2.0 * params.edge_sigma * params.edge_sigma));
+    fine.x.assign(static_cast<size_t>(fine.w) * fine.h, 0.0f);
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int y = 0; y < fine.h; ++y) {
+      const float* gf = fine.guide.ptr<float>(y);
+      const double cyf = (y + 0.5) * ry - 0.5;
+      const int cy0 = static_cast<int>(std::lround(cyf));
+      for (int x = 0; x < fine.w; ++x) {
+        const double cxf = (x + 0.5) * rx - 0.5;
+        const int cx0 = static_cast<int>(std::lround(cxf));
+        double sw = 0.0, sv = 0.0;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int yy = std::clamp(cy0 + dy, 0, coarse.h - 1);
+          const float* gc = coarse.guide.ptr<float>(yy);
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = std::clamp(cx0 + dx, 0, coarse.w - 1);
+            const double ddx = xx - cxf, ddy = yy - cyf;
+            float c2 = 0.0f;
+            for (int c = 0; c < ch; ++c) {
+              const float e = gf[x * ch + c] - gc[xx * ch + c];
+              c2 += e * e;
+            }
+            const double wgt = std::exp(-(ddx * ddx + ddy * ddy) * 0.5 - static_cast<double>(c2 * inv2s2)) + 1e-12;
+            sw += wgt;
+            sv += wgt * coarse.x[static_cast<size_t>(yy) * coarse.w + xx];
+          }
+        }
+        fine.x[static_cast<size_t>(y) * fine.w + x] = static_cast<float>(sv / sw);
+      }
+    }
+  }
+
+  void initialise() {
+    Level& coarse = levels.back();
+    // Coarsest level has block size 1: the measurement raster, filled where missing.
+    cv::Mat filled = fill_missing(depth_in, 0.0f);
+    coarse.x.assign(filled.begin<float>(), filled.end<float>());
+    for (size_t l = levels.size() - 1; l >= 1; --l) {
+      Level& lv = levels[l];
+      for (int o = 0; o < params.coarse_outer_iterations; ++o) {
+        if (out_of_budget()) break;
+        reweight(lv);
+        conjugate_gradient(lv, params.cg_iterations_per_reweight, false);
+      }
+      joint_bilateral_upsample(lv, levels[l - 1]);
+    }
+    std::vector<float> scratch;
+    energy_now = level_energy(levels[0], levels[0].x.data(), scratch);
+    initialised = true;
+    converged = false;
+    traces.clear();
+    traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
+  }
+
+  MrfStatus run(const MrfBudget& budget, bool restart) {
+    call_start = Clock::now();
+    call_seconds_limit = budget.max_seconds;
+    call_cg_left = budget.max_cg_iterations;
+    seconds_before_call = seconds_total;
+    if (restart || !initialised) {
+      cg_total = 0;
+      outer_total = 0;
+      if (restart) seconds_before_call = seconds_total = 0.0;
+      initialise();
+    }
+    Level& lv = levels[0];
+    std::vector<float> scratch;
+    while (!converged && !out_of_budget()) {
+      lv.x_prev = lv.x;
+      reweight(lv);
+      const int done = conjugate_gradient(lv, params.cg_iterations_per_reweight, true);
+      if (done == 0 && !out_of_budget()) {  // residual vanished: the quadratic is solved exactly
+        converged = true;
+        break;
+      }
+      cg_total += done;
+      ++outer_total;
+      const double e = level_energy(lv, lv.x.data(), scratch);
+      if (e > energy_now) {
+        // Only floating-point rounding can raise the energy of an MM step: keep the better iterate.
+        lv.x.swap(lv.x_prev);
+        converged = true;
+      } else {
+        const double decrease = energy_now - e;
+        energy_now = e;
+        // A step cut short by the budget is not evidence of convergence.
+        if (done == params.cg_iterations_per_reweight &&
+            decrease <= params.convergence_tolerance * std::max(std::abs(e), 1e-300)) {
+          converged = true;
+        }
+      }
+      traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
+    }
+    seconds_total = elapsed_total();
+    return status();
+  }
+
+  MrfStatus status() const {
+    return MrfStatus{converged, cg_total, outer_total, seconds_total, energy_now};
+  }
+};
+
+MrfSolver::MrfSolver(const cv::Mat& depth, const cv::Mat& guide, int scale, const MrfParams& params,
+                     const cv::Mat& confidence)
+    : impl_(std::make_unique<Impl>()) {
+  params.validate();
+  if (scale < 1) throw std::invalid_argument("MrfSolver: scale must be >= 1, got " + std::to_string(scale));
+  if (depth.empty() || depth.type() != CV_32FC1) {
+    throw std::invalid_argument("MrfSolver: depth must be a non-empty CV_32FC1 image");
+  }
+  if (depth.cols < 3 || depth.rows < 3) throw std::invalid_argument("MrfSolver: depth must be at least 3x3");
+  if (guide.empty() || (guide.type() != CV_8UC3 && guide.type() != CV_8UC1)) {
+    throw std::invalid_argument("MrfSolver: guide must be a non-empty CV_8UC3 or CV_8UC1 image");
+  }
+  if (guide.cols != depth.cols * scale || guide.rows != depth.rows * scale) {
+    throw std::invalid_argument("MrfSolver: guide is " + std::to_string(guide.cols) + "x" +
+                                std::to_string(guide.rows) + " but depth " + std::to_string(depth.cols) + "x" +
+                                std::to_string(depth.rows) + " times scale " + std::to_string(scale) + " is " +
+                                std::to_string(depth.cols * scale) + "x" + std::to_string(depth.rows * scale));
+  }
+  if (!confidence.empty() && (confidence.type() != CV_32FC1 || confidence.size() != depth.size())) {
+    throw std::invalid_argument("MrfSolver: confidence must be CV_32FC1 of the depth image's size");
+  }
+  Impl& s = *impl_;
+  s.params = params;
+  s.scale = scale;
+  s.wd = depth.cols;
+  s.hd = depth.rows;
+  s.nthreads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  s.depth_in = depth.clone();
+  const size_t nd = static_cast<size_t>(s.wd) * s.hd;
+  s.zdat.assign(nd, 0.0f);
+  s.conf.assign(nd, 0.0f);
+  size_t nvalid = 0;
+  for (int y = 0; y < s.hd; ++y) {
+    for (int x = 0; x < s.wd; ++x) {
+      const size_t j = static_cast<size_t>(y) * s.wd + x;
+      float v = depth.at<float>(y, x);
+      float c = confidence.empty() ? 1.0f : confidence.at<float>(y, x);
+      if (!std::isfinite(c) || c < 0.0f) {
+        throw std::invalid_argument("MrfSolver: confidence must be finite and >= 0 (pixel " + std::to_string(x) +
+                                    "," + std::to_string(y) + ")");
+      }
+      if (!std::isfinite(v)) {
+        s.depth_in.at<float>(y, x) = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      s.zdat[j] = v;
+      s.conf[j] = c;
+      if (c > 0.0f) ++nvalid;
+    }
+  }
+  if (nvalid == 0) throw std::invalid_argument("MrfSolver: depth has no valid measurement");
+  s.sigma = params.noise_sigma > 0.0 ? params.noise_sigma : estimate_noise_sigma(s.depth_in);
+  if (!(s.sigma > 0.0)) {
+    // Noise-free (or too few) measurements: use a small fraction of the depth range instead.
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxIdx(s.depth_in, &lo, &hi, nullptr, nullptr, s.depth_in == s.depth_in);
+    s.sigma = std::max(1e-3 * std::max(std::abs(lo), std::abs(hi)), 1e-6);
+  }
+  s.delta_d = static_cast<float>(params.data_huber * s.sigma);
+  s.delta_s = static_cast<float>(params.smooth_huber * s.sigma);
+  s.build_levels(guide);
+}
+
+MrfSolver::~MrfSolver() = default;
+MrfSolver::MrfSolver(MrfSolver&&) noexcept = default;
+MrfSolver& MrfSolver::operator=(MrfSolver&&) noexcept = default;
+
+MrfStatus MrfSolver::solve(const MrfBudget& budget) { return impl_->run(budget, true); }
+MrfStatus MrfSolver::resume(const MrfBudget& budget) { return impl_->run(budget, false); }
+
+cv::Mat MrfSolver::depth() const {
+  if (!impl_->initialised) return cv::Mat();
+  const Level& lv = impl_->levels[0];
+  return cv::Mat(lv.h, lv.w, CV_32FC1, const_cast<float*>(lv.x.data())).clone();
+}
+
+double MrfSolver::energy(const cv::Mat& depth) const {
+  const Level& lv = impl_->levels[0];
+  if (depth.type() != CV_32FC1 || depth.cols != lv.w || depth.rows != lv.h) {
+    throw std::invalid_argument("MrfSolver::energy: depth must be CV_32FC1 of the guide's size");
+  }
+  cv::Mat c = depth.isContinuous() ? depth : depth.clone();
+  std::vector<float> scratch;
+  return impl_->level_energy(lv, c.ptr<float>(), scratch);
+}
+
+MrfStatus MrfSolver::status() const { return impl_->status(); }
+const std::vector<MrfTrace>& MrfSolver::trace() const { return impl_->traces; }
+double MrfSolver::noise_sigma() const { return impl_->sigma; }
+
+cv::Mat upsample_depth_mrf(const cv::Mat& depth, const cv::Mat& guide, int scale, const MrfParams& params,
+                           const MrfBudget& budget, const cv::Mat& confidence) {
+  MrfSolver solver(depth, guide, scale, params, confidence);
+  solver.solve(budget);
+  return solver.depth();
+}
+
+}  // namespace mantis_fusion
