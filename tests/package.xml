@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>mantis_system_tests</name>
+  <version>0.1.0</version>
+  <description>Cross-package scenarios: the simulated scanner feeding the scanner library (desk scans in the office world), and the interim demo run by launch_scripts/run.sh.</description>
+  <maintainer email="dev@mantis.invalid">Mantis developers</maintainer>
+  <license>Apache-2.0</license>
+  <buildtool_depend>cmake</buildtool_depend>
+  <depend>mantis_cmake</depend>
+  <depend>mantis_sim</depend>
+  <depend>mantis_scanner</depend>
+  <depend>cli11</depend>
+  <test_depend>gtest</test_depend>
+  <export><build_type>cmake</build_type></export>
+</package>
