@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.16)
 project(mantis_container CXX)
 
 find_package(mantis_cmake REQUIRED)
+find_package(mantis_runtime REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -17,16 +18,58 @@ mantis_target_defaults(mantis-launch)
 target_link_libraries(mantis-launch PRIVATE mantis_launch CLI11::CLI11)
 mantis_install_verb(mantis-launch)
 
-install(TARGETS mantis_launch EXPORT mantis_containerTargets LIBRARY DESTINATION lib)
+# Components: factory table, component manager (composition services), container process.
+add_library(mantis_components SHARED src/component_manager.cpp)
+mantis_target_defaults(mantis_components)
+target_include_directories(mantis_components PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(mantis_components PUBLIC mantis_runtime::mantis_runtime
+  PRIVATE mantis_launch yaml-cpp ${CMAKE_DL_LIBS})
+
+add_executable(mantis_container src/container_main.cpp)
+mantis_target_defaults(mantis_container)
+target_link_libraries(mantis_container PRIVATE mantis_components)
+install(TARGETS mantis_container RUNTIME DESTINATION lib/mantis_container)
+install(TARGETS mantis_container RUNTIME DESTINATION bin)
+
+add_executable(mantis-component src/component_verb.cpp)
+mantis_target_defaults(mantis-component)
+target_link_libraries(mantis-component PRIVATE mantis_components mantis_launch CLI11::CLI11)
+mantis_install_verb(mantis-component)
+
+install(TARGETS mantis_launch mantis_components EXPORT mantis_containerTargets
+  LIBRARY DESTINATION lib)
 install(DIRECTORY include/ DESTINATION include)
+install(FILES cmake/mantis_register_component.cmake DESTINATION share/mantis_container/cmake)
 install(EXPORT mantis_containerTargets NAMESPACE mantis_container::
   DESTINATION share/mantis_container/cmake)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/mantis_containerConfig.cmake
-  "include(\"\${CMAKE_CURRENT_LIST_DIR}/mantis_containerTargets.cmake\")\n")
+  "include(CMakeFindDependencyMacro)\nfind_dependency(mantis_runtime)\n"
+  "include(\"\${CMAKE_CURRENT_LIST_DIR}/mantis_containerTargets.cmake\")\n"
+  "include(\"\${CMAKE_CURRENT_LIST_DIR}/mantis_register_component.cmake\")\n")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mantis_containerConfig.cmake
   DESTINATION share/mantis_container/cmake)
 
 if(BUILD_TESTING)
   mantis_add_gtest(test_launch_parser test/test_launch_parser.cpp LIBS mantis_launch)
   mantis_add_gtest(test_supervisor test/test_supervisor.cpp LIBS mantis_launch TIMEOUT 120)
+
+  # Test components, indexed in a staging prefix inside the build folder.
+  add_library(mantis_container_test_components SHARED test/components/test_components.cpp)
+  mantis_target_defaults(mantis_container_test_components)
+  target_link_libraries(mantis_container_test_components PUBLIC mantis_components)
+  set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/test_prefix)
+  file(MAKE_DIRECTORY ${_prefix}/share/mantis_container_test)
+  set(_lib $<TARGET_FILE:mantis_container_test_components>)
+  file(GENERATE OUTPUT ${_prefix}/share/ament_index/resource_index/mantis_components/mantis_container_test
+    CONTENT "mantis_container_test::Talker;${_lib}\nmantis_container_test::Listener;${_lib}\nmantis_container_test::Throwing;${_lib}\nmantis_container_test::BadCallback;${_lib}\n")
+  mantis_add_gtest(test_component_manager test/test_component_manager.cpp
+    LIBS mantis_components mantis_container_test_components TIMEOUT 240)
+  target_include_directories(test_component_manager PRIVATE test)
+  target_compile_definitions(test_component_manager PRIVATE MANTIS_TEST_PREFIX="${_prefix}")
+
+  # The container process driven from outside: services, the component verb, launch.
+  add_test(NAME container_system_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_container_system.sh
+    $<TARGET_FILE:mantis_container> $<TARGET_FILE:mantis-component> ${_prefix})
+  set_tests_properties(container_system_test PROPERTIES TIMEOUT 180)
 endif()

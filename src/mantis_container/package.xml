@@ -7,6 +7,8 @@
   <license>Apache-2.0</license>
   <buildtool_depend>cmake</buildtool_depend>
   <depend>mantis_cmake</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_interfaces</depend>
   <depend>yaml-cpp</depend>
   <depend>cli11</depend>
   <test_depend>gtest</test_depend>
