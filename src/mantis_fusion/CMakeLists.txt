@@ -44,6 +44,16 @@ target_link_libraries(mantis-bench-fusion PRIVATE mantis_fusion opencv_imgproc C
 mantis_install_verb(mantis-bench-fusion)
 
 
+# FusionNode: the runtime component (the library above stays free of the runtime).
+find_package(mantis_container REQUIRED)
+add_library(mantis_fusion_components SHARED src/components/fusion_node.cpp)
+mantis_target_defaults(mantis_fusion_components)
+target_link_libraries(mantis_fusion_components PUBLIC mantis_fusion mantis_container::mantis_components
+  PRIVATE opencv_imgproc)
+mantis_register_component(TARGET mantis_fusion_components PLUGIN mantis_fusion::FusionNode
+  EXECUTABLE fusion_node)
+install(TARGETS mantis_fusion_components LIBRARY DESTINATION lib)
+
 install(DIRECTORY include/ DESTINATION include)
 install(TARGETS mantis_fusion EXPORT mantis_fusionTargets
   LIBRARY DESTINATION lib ARCHIVE DESTINATION lib RUNTIME DESTINATION bin INCLUDES DESTINATION include)
@@ -62,4 +72,5 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   mantis_add_gtest(test_normals test/test_normals.cpp LIBS mantis_fusion)
   mantis_add_gtest(test_planes test/test_planes.cpp LIBS mantis_fusion)
   mantis_add_gtest(test_middlebury test/test_middlebury.cpp LIBS mantis_fusion TIMEOUT 200)
+  mantis_add_gtest(test_fusion_node test/test_fusion_node.cpp LIBS mantis_fusion_components TIMEOUT 120)
 endif()

@@ -8,6 +8,9 @@
   <license>Apache-2.0</license>
   <buildtool_depend>cmake</buildtool_depend>
   <depend>mantis_cmake</depend>
+  <depend>mantis_interfaces</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_container</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <depend>libopencv-contrib-dev</depend>

@@ -1,0 +1,201 @@
+// Copyright 2026 Mantis developers. Apache-2.0.
+#include "mantis_fusion/components/fusion_node.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "mantis_container/component.hpp"
+#include "mantis_fusion/camera_model.hpp"
+#include "mantis_fusion/mrf.hpp"
+#include "mantis_fusion/normals.hpp"
+#include "mantis_fusion/planes.hpp"
+#include "mantis_runtime/logging.hpp"
+#include "sensor_msgs/msg/point_field.hpp"
+
+namespace mantis_fusion
+{
+namespace
+{
+
+cv::Mat wrap(const sensor_msgs::msg::Image & img, int type)
+{
+  return cv::Mat(static_cast<int>(img.height), static_cast<int>(img.width), type,
+           const_cast<uint8_t *>(img.data.data()), img.step);
+}
+
+std::unique_ptr<sensor_msgs::msg::Image> to_image(const cv::Mat & m, const std::string & encoding,
+  const std_msgs::msg::Header & header)
+{
+  auto out = std::make_unique<sensor_msgs::msg::Image>();
+  out->header = header;
+  out->height = static_cast<uint32_t>(m.rows);
+  out->width = static_cast<uint32_t>(m.cols);
+  out->encoding = encoding;
+  out->step = static_cast<uint32_t>(m.cols * m.elemSize());
+  out->data.resize(out->step * out->height);
+  for (int r = 0; r < m.rows; ++r) {
+    std::memcpy(out->data.data() + r * out->step, m.ptr(r), out->step);
+  }
+  return out;
+}
+
+}  // namespace
+
+FusionNode::Params FusionNode::declare_params()
+{
+  Params p;
+  p.mrf_budget_s = declare_parameter<double>("mrf.budget_s", p.mrf_budget_s);
+  p.smoothness_weight = declare_parameter<double>("mrf.smoothness_weight", p.smoothness_weight);
+  p.mrf_enabled = declare_parameter<bool>("mrf.enabled", p.mrf_enabled);
+  p.min_inliers = static_cast<int>(declare_parameter<int64_t>("planes.min_inliers", p.min_inliers));
+  p.up_in_camera = declare_parameter<std::vector<double>>("up_in_camera", p.up_in_camera);
+  if (p.mrf_budget_s <= 0) {
+    throw std::invalid_argument(get_fully_qualified_name() + ": parameter 'mrf.budget_s' must be > 0");
+  }
+  if (p.up_in_camera.size() != 3 ||
+    std::hypot(p.up_in_camera[0], p.up_in_camera[1], p.up_in_camera[2]) < 1e-6)
+  {
+    throw std::invalid_argument(get_fully_qualified_name() +
+            ": parameter 'up_in_camera' must be a non-zero 3-vector");
+  }
+  if (p.min_inliers < 10) {
+    throw std::invalid_argument(get_fully_qualified_name() + ": parameter 'planes.min_inliers' must be >= 10");
+  }
+  return p;
+}
+
+FusionNode::FusionNode(const mantis::NodeOptions & options)
+: Node("fusion", options), params_(declare_params())
+{
+  const mantis::QoS qos = mantis::QoS(2);
+  depth_pub_ = create_publisher<Image>("/fusion/depth", qos);
+  normals_pub_ = create_publisher<Image>("/fusion/normals", qos);
+  points_pub_ = create_publisher<sensor_msgs::msg::PointCloud2>("/fusion/points", qos);
+  planes_pub_ = create_publisher<mantis_msgs::msg::PlaneArray>("/fusion/planes", qos);
+  sync_.register_callback([this](const std::shared_ptr<const Image> & image,
+    const std::shared_ptr<const Image> & depth) {fuse(image, depth);});
+  image_sub_ = create_subscription<Image>("/camera/image_raw", qos,
+      [this](std::shared_ptr<const Image> m) {sync_.add<0>(std::move(m));});
+  depth_sub_ = create_subscription<Image>("/scanner/depth", qos,
+      [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
+  info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", qos,
+      [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {info_ = std::move(m);});
+}
+
+void FusionNode::fuse(const std::shared_ptr<const Image> & image,
+  const std::shared_ptr<const Image> & depth_msg)
+{
+  if (!info_) {
+    MANTIS_WARN_THROTTLE(get_logger(), 2000, "no /camera/camera_info yet; frame skipped");
+    return;
+  }
+  if (depth_msg->encoding != "32FC1" || image->width != depth_msg->width ||
+    image->height != depth_msg->height)
+  {
+    MANTIS_ERROR_THROTTLE(get_logger(), 2000,
+      "depth must be 32FC1 on the image raster (got {} {}x{} for a {}x{} image); frame skipped",
+      depth_msg->encoding, depth_msg->width, depth_msg->height, image->width, image->height);
+    return;
+  }
+  const cv::Mat depth = wrap(*depth_msg, CV_32FC1);
+  cv::Mat guide;
+  if (image->encoding == "rgb8") {
+    cv::cvtColor(wrap(*image, CV_8UC3), guide, cv::COLOR_RGB2BGR);
+  } else if (image->encoding == "bgr8") {
+    guide = wrap(*image, CV_8UC3);
+  } else if (image->encoding == "mono8") {
+    guide = wrap(*image, CV_8UC1);
+  } else {
+    MANTIS_ERROR_THROTTLE(get_logger(), 2000, "unsupported image encoding '{}'", image->encoding);
+    return;
+  }
+
+  cv::Mat dense = depth;
+  if (params_.mrf_enabled) {
+    MrfParams mp;
+    mp.smoothness_weight = params_.smoothness_weight;
+    mp.threads = 1;
+    MrfSolver solver(depth, guide, 1, mp);
+    solver.solve(MrfBudget::seconds(params_.mrf_budget_s));
+    dense = solver.depth();
+  }
+  PinholeCamera cam;
+  cam.fx = info_->k[0];
+  cam.fy = info_->k[4];
+  cam.cx = info_->k[2];
+  cam.cy = info_->k[5];
+  const cv::Mat points = depth_to_points(dense, cam);
+  const NormalMap normals = compute_normals(points);
+  PlaneParams pp;
+  pp.min_region_points = params_.min_inliers;
+  const std::vector<Plane> planes = extract_planes(points, normals, pp);
+  SupportParams sp;
+  sp.up = Eigen::Vector3f(static_cast<float>(params_.up_in_camera[0]),
+      static_cast<float>(params_.up_in_camera[1]), static_cast<float>(params_.up_in_camera[2])).normalized();
+  const SupportSurfaces support = find_support_surfaces(planes, sp);
+
+  const auto & header = depth_msg->header;
+  depth_pub_->publish(to_image(dense, "32FC1", header));
+  normals_pub_->publish(to_image(normals.normals, "32FC3", header));
+
+  auto cloud = std::make_unique<sensor_msgs::msg::PointCloud2>();
+  cloud->header = header;
+  cloud->height = static_cast<uint32_t>(points.rows);
+  cloud->width = static_cast<uint32_t>(points.cols);
+  const char * names[] = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
+  for (uint32_t i = 0; i < 6; ++i) {
+    sensor_msgs::msg::PointField f;
+    f.name = names[i];
+    f.offset = 4 * i;
+    f.datatype = sensor_msgs::msg::PointField::FLOAT32;
+    f.count = 1;
+    cloud->fields.push_back(f);
+  }
+  cloud->point_step = 24;
+  cloud->row_step = cloud->point_step * cloud->width;
+  cloud->is_dense = false;
+  cloud->data.resize(static_cast<std::size_t>(cloud->row_step) * cloud->height);
+  for (int r = 0; r < points.rows; ++r) {
+    for (int c = 0; c < points.cols; ++c) {
+      float v[6];
+      std::memcpy(v, points.ptr<float>(r, c), 12);
+      std::memcpy(v + 3, normals.normals.ptr<float>(r, c), 12);
+      std::memcpy(cloud->data.data() + (static_cast<std::size_t>(r) * points.cols + c) * 24, v, 24);
+    }
+  }
+  points_pub_->publish(std::move(cloud));
+
+  auto arr = std::make_unique<mantis_msgs::msg::PlaneArray>();
+  arr->header = header;
+  arr->floor_index = support.floor ? static_cast<int32_t>(*support.floor) : -1;
+  cv::Mat labels(points.size(), CV_16UC1, cv::Scalar(0));
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const Plane & pl = planes[i];
+    mantis_msgs::msg::Plane m;
+    m.coefficients = {pl.normal.x(), pl.normal.y(), pl.normal.z(), pl.d};
+    m.centroid.x = pl.centroid.x();
+    m.centroid.y = pl.centroid.y();
+    m.centroid.z = pl.centroid.z();
+    m.area = pl.area;
+    m.inlier_count = static_cast<uint32_t>(pl.inlier_count);
+    m.rms_residual = pl.rms_residual;
+    m.is_floor = support.floor && *support.floor == i;
+    m.height_above_floor = std::nan("");
+    if (support.floor) {
+      const Plane & floor = planes[*support.floor];
+      m.height_above_floor = m.is_floor ? 0.0 : std::abs(floor.signed_distance(pl.centroid));
+    }
+    labels.setTo(cv::Scalar(static_cast<double>(i + 1)), pl.inliers);
+    arr->planes.push_back(std::move(m));
+  }
+  arr->label_image = *to_image(labels, "16UC1", header);
+  planes_pub_->publish(std::move(arr));
+  ++frames_;
+}
+
+}  // namespace mantis_fusion
+
+MANTIS_REGISTER_COMPONENT(mantis_fusion::FusionNode)
