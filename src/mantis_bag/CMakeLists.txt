@@ -9,6 +9,8 @@ find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(mantis_runtime REQUIRED)
+find_package(mantis_container REQUIRED)
 
 set(MANTIS_BAG_SOURCES
   src/codec.cpp
@@ -31,11 +33,27 @@ target_include_directories(mantis_bag PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(mantis_bag PRIVATE ${MANTIS_BAG_PRIVATE_LIBS})
 
-# Command-line verbs: one static library of subcommands so record/play can be added beside.
-add_library(bag_cli STATIC cli/info_command.cpp cli/reindex_command.cpp)
+# Recorder and player: the part that talks to the middleware (the core library above does not).
+add_library(mantis_bag_ros SHARED ros/recorder.cpp ros/player.cpp)
+add_library(mantis_bag::mantis_bag_ros ALIAS mantis_bag_ros)
+mantis_target_defaults(mantis_bag_ros)
+target_link_libraries(mantis_bag_ros PUBLIC mantis_bag mantis_runtime::mantis_runtime
+  PRIVATE yaml-cpp spdlog::spdlog)
+
+# The recorder as a composable component (in-process recording inside a container).
+add_library(mantis_bag_recorder_component SHARED ros/recorder_node.cpp)
+mantis_target_defaults(mantis_bag_recorder_component)
+target_link_libraries(mantis_bag_recorder_component PUBLIC mantis_bag_ros
+  mantis_container::mantis_components)
+mantis_register_component(TARGET mantis_bag_recorder_component PLUGIN mantis_bag::RecorderNode
+  EXECUTABLE recorder_node)
+
+# Command-line verbs: one static library of subcommands.
+add_library(bag_cli STATIC cli/info_command.cpp cli/reindex_command.cpp
+  cli/record_command.cpp cli/play_command.cpp)
 mantis_target_defaults(bag_cli)
 target_include_directories(bag_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(bag_cli PUBLIC mantis_bag CLI11::CLI11)
+target_link_libraries(bag_cli PUBLIC mantis_bag mantis_bag_ros CLI11::CLI11)
 
 add_executable(mantis-bag cli/main.cpp)
 mantis_target_defaults(mantis-bag)
@@ -44,11 +62,11 @@ mantis_install_verb(mantis-bag)
 
 add_executable(mantis-bench-bag bench/bench_bag.cpp)
 mantis_target_defaults(mantis-bench-bag)
-target_link_libraries(mantis-bench-bag PRIVATE mantis_bag CLI11::CLI11)
+target_link_libraries(mantis-bench-bag PRIVATE mantis_bag mantis_bag_ros CLI11::CLI11)
 mantis_install_verb(mantis-bench-bag)
 
 install(DIRECTORY include/ DESTINATION include)
-install(TARGETS mantis_bag EXPORT mantis_bagTargets
+install(TARGETS mantis_bag mantis_bag_ros mantis_bag_recorder_component EXPORT mantis_bagTargets
   ARCHIVE DESTINATION lib LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
 install(EXPORT mantis_bagTargets NAMESPACE mantis_bag:: DESTINATION share/mantis_bag/cmake)
 include(CMakePackageConfigHelpers)
@@ -69,6 +87,16 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   mantis_add_gtest(test_bag_split test/test_bag_split.cpp LIBS mantis_bag)
   mantis_add_gtest(test_reindex test/test_reindex.cpp LIBS mantis_bag)
   mantis_add_gtest(test_metadata test/test_metadata.cpp LIBS mantis_bag)
+  mantis_add_gtest(test_record_play test/test_record_play.cpp
+    LIBS mantis_bag_ros mantis_bag_recorder_component TIMEOUT 120)
+  target_compile_definitions(test_record_play PRIVATE MANTIS_BAG_CLI="$<TARGET_FILE:mantis-bag>")
+  add_dependencies(test_record_play mantis-bag)
+  # libmantis_components has no RUNPATH for its own libmantis_launch dependency: point the
+  # loader at the container's library folder.
+  get_target_property(_components_lib mantis_container::mantis_components LOCATION)
+  get_filename_component(_components_dir "${_components_lib}" DIRECTORY)
+  set_tests_properties(test_record_play PROPERTIES
+    ENVIRONMENT "LD_LIBRARY_PATH=${_components_dir}:$ENV{LD_LIBRARY_PATH}")
   mantis_add_gtest(test_mcap_fuzz test/test_mcap_fuzz.cpp LIBS mantis_bag TIMEOUT 300)
 
   # The fuzz test again, compiled from the library sources with ASan + UBSan.

@@ -7,6 +7,9 @@
   <license>Apache-2.0</license>
   <buildtool_depend>cmake</buildtool_depend>
   <depend>mantis_cmake</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_container</depend>
+  <depend>mantis_interfaces</depend>
   <depend>libzstd-dev</depend>
   <depend>liblz4-dev</depend>
   <depend>zlib</depend>

@@ -25,6 +25,8 @@ target_include_directories(mantis_components PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(mantis_components PUBLIC mantis_runtime::mantis_runtime
   PRIVATE mantis_launch yaml-cpp ${CMAKE_DL_LIBS})
+# Installed libraries find their siblings (libmantis_launch.so) without LD_LIBRARY_PATH.
+set_target_properties(mantis_launch mantis_components PROPERTIES INSTALL_RPATH "$ORIGIN")
 
 add_executable(mantis_container src/container_main.cpp)
 mantis_target_defaults(mantis_container)

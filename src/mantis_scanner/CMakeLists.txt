@@ -50,10 +50,36 @@ mantis_target_defaults(mantis-bench-scanner)
 target_link_libraries(mantis-bench-scanner PRIVATE mantis_scanner mantis_scanner_synthetic CLI11::CLI11)
 mantis_install_verb(mantis-bench-scanner)
 
+# ---- runtime component (the only part linking the runtime) ------------------------------------
+find_package(mantis_runtime REQUIRED)
+find_package(mantis_container REQUIRED)
+add_library(mantis_scanner_components SHARED src/components/scanner_driver.cpp)
+add_library(mantis_scanner::mantis_scanner_components ALIAS mantis_scanner_components)
+mantis_target_defaults(mantis_scanner_components)
+target_compile_definitions(mantis_scanner_components PRIVATE
+  MANTIS_SCANNER_CONFIG_DIR="${CMAKE_INSTALL_PREFIX}/share/mantis_scanner/config")
+target_link_libraries(mantis_scanner_components
+  PUBLIC mantis_scanner mantis_runtime::mantis_runtime mantis_container::mantis_components)
+mantis_register_component(TARGET mantis_scanner_components PLUGIN mantis_scanner::ScannerDriver
+  EXECUTABLE scanner_driver)
+install(FILES ${MANTIS_WORKSPACE_ROOT}/config/scanner/sim_camera.yaml
+  ${MANTIS_WORKSPACE_ROOT}/config/scanner/sim_laser.yaml
+  ${MANTIS_WORKSPACE_ROOT}/config/scanner_driver.yaml
+  DESTINATION share/mantis_scanner/config)
+
+# ---- simulator-backed tool and system test (only when mantis_sim is available) ----------------
+find_package(mantis_sim QUIET)
+if(mantis_sim_FOUND)
+  add_executable(mantis-scanner-sim-calibrate tools/sim_calibrate.cpp)
+  mantis_target_defaults(mantis-scanner-sim-calibrate)
+  target_link_libraries(mantis-scanner-sim-calibrate PRIVATE mantis_scanner mantis_sim::mantis_sim CLI11::CLI11)
+  mantis_install_verb(mantis-scanner-sim-calibrate)
+endif()
+
 # ---- install / export ------------------------------------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/ DESTINATION include)
-install(TARGETS mantis_scanner EXPORT mantis_scannerTargets
+install(TARGETS mantis_scanner mantis_scanner_components EXPORT mantis_scannerTargets
   ARCHIVE DESTINATION lib LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
 install(EXPORT mantis_scannerTargets NAMESPACE mantis_scanner:: DESTINATION share/mantis_scanner/cmake)
 configure_package_config_file(cmake/mantis_scannerConfig.cmake.in
@@ -74,4 +100,19 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   mantis_add_gtest(test_device test/test_device.cpp LIBS ${_libs} util TIMEOUT 60)
   mantis_add_gtest(test_ply test/test_ply.cpp LIBS ${_libs} TIMEOUT 60)
   mantis_add_gtest(test_real_data test/test_real_data.cpp LIBS ${_libs} TIMEOUT 240)
+  if(mantis_sim_FOUND)
+    # SimWorld + ScannerDriver in one process (loopback, PID-derived domain).
+    mantis_add_gtest(test_scanner_driver test/test_scanner_driver.cpp
+      LIBS mantis_scanner_components mantis_sim::mantis_sim_components TIMEOUT 300)
+    target_compile_definitions(test_scanner_driver PRIVATE
+      MANTIS_TEST_CONFIG_DIR="${MANTIS_WORKSPACE_ROOT}/config")
+  endif()
+  # The desk-scan launch file parses and resolves its packages and plugins.
+  find_program(MANTIS_LAUNCH_EXE mantis-launch HINTS ${CMAKE_INSTALL_PREFIX}/bin)
+  if(MANTIS_LAUNCH_EXE AND mantis_sim_FOUND)
+    add_test(NAME scan_desk_launch_print
+      COMMAND ${MANTIS_LAUNCH_EXE} ${MANTIS_WORKSPACE_ROOT}/launch_scripts/scan_desk.launch.yaml --print)
+    set_tests_properties(scan_desk_launch_print PROPERTIES TIMEOUT 30
+      ENVIRONMENT "MANTIS_PREFIX_PATH=${CMAKE_INSTALL_PREFIX}")
+  endif()
 endif()

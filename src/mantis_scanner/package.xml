@@ -13,6 +13,10 @@
   <depend>yaml-cpp</depend>
   <depend>libcli11-dev</depend>
   <depend>libspdlog-dev</depend>
+  <depend>mantis_interfaces</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_container</depend>
   <test_depend>gtest</test_depend>
+  <test_depend>mantis_sim</test_depend>
   <export><build_type>cmake</build_type></export>
 </package>

@@ -61,6 +61,26 @@ mantis_target_defaults(mantis_bench_sim)
 target_link_libraries(mantis_bench_sim PRIVATE mantis_sim CLI11::CLI11)
 mantis_install_verb(mantis_bench_sim)
 
+# ---- runtime component (the only part linking the runtime) ------------------------------------
+find_package(mantis_runtime REQUIRED)
+find_package(mantis_container REQUIRED)
+add_library(mantis_sim_components SHARED src/components/sim_world.cpp)
+add_library(mantis_sim::mantis_sim_components ALIAS mantis_sim_components)
+mantis_target_defaults(mantis_sim_components)
+target_compile_definitions(mantis_sim_components PRIVATE
+  MANTIS_SIM_INSTALLED_WORLDS_DIR="${CMAKE_INSTALL_PREFIX}/share/mantis_sim/worlds"
+  MANTIS_SIM_SOURCE_WORLDS_DIR="${MANTIS_WORKSPACE_ROOT}/config/worlds")
+target_include_directories(mantis_sim_components PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mantis_sim_components
+  PUBLIC mantis_sim mantis_runtime::mantis_runtime mantis_container::mantis_components)
+install(TARGETS mantis_sim_components EXPORT mantis_simTargets
+  LIBRARY DESTINATION lib ARCHIVE DESTINATION lib RUNTIME DESTINATION bin)
+mantis_register_component(TARGET mantis_sim_components PLUGIN mantis_sim::SimWorld EXECUTABLE sim_world)
+install(FILES ${MANTIS_WORKSPACE_ROOT}/config/worlds/office4.yaml DESTINATION share/mantis_sim/worlds)
+install(FILES ${MANTIS_WORKSPACE_ROOT}/config/sim_world.yaml DESTINATION share/mantis_sim/config)
+
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   enable_testing()
   foreach(unit world_yaml objects generator renderer laser_scanner lidar base map_export ground_truth)
@@ -68,4 +88,6 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   endforeach()
   target_compile_definitions(test_generator PRIVATE MANTIS_SIM_WORLDS_DIR="${MANTIS_WORKSPACE_ROOT}/config/worlds")
   target_link_libraries(test_map_export PRIVATE yaml-cpp)
+  mantis_add_gtest(test_sim_world test/test_sim_world.cpp LIBS mantis_sim_components TIMEOUT 120)
+  target_compile_definitions(test_sim_world PRIVATE MANTIS_SIM_WORLDS_DIR="${MANTIS_WORKSPACE_ROOT}/config/worlds")
 endif()

@@ -13,6 +13,9 @@
   <depend>yaml-cpp</depend>
   <depend>libcli11-dev</depend>
   <depend>libtbb-dev</depend>
+  <depend>mantis_interfaces</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_container</depend>
   <test_depend>gtest</test_depend>
   <test_depend>benchmark</test_depend>
   <export><build_type>cmake</build_type></export>

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
@@ -18,6 +19,9 @@
 
 #include "mantis_bag/bag_reader.hpp"
 #include "mantis_bag/bag_writer.hpp"
+#include "mantis_bag/player.hpp"
+#include "mantis_runtime/context.hpp"
+#include "mantis_runtime/node.hpp"
 
 namespace
 {
@@ -91,6 +95,64 @@ struct Result
 
 }  // namespace
 
+struct Jitter
+{
+  std::size_t messages = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
+/// Plays a synthetic bag (std_msgs/String every `period_ms`) on a loopback context and returns
+/// the player's send-time lateness against the schedule.
+Jitter playback_jitter(const std::filesystem::path & bag_dir, std::size_t n, double period_ms)
+{
+  std::filesystem::remove_all(bag_dir);
+  {
+    mantis_bag::BagWriter bag;
+    mantis_bag::BagWriterOptions o;
+    o.uri = bag_dir;
+    bag.open(o);
+    auto topic = bag.create_topic({"/bench/chatter", "std_msgs/msg/String", "cdr", {}, "",
+        "string data", "ros2msg"});
+    const std::string text(59, 'x');
+    std::vector<std::byte> cdr = {std::byte{0}, std::byte{1}, std::byte{0}, std::byte{0},
+      std::byte{60}, std::byte{0}, std::byte{0}, std::byte{0}};
+    for (char c : text) {cdr.push_back(static_cast<std::byte>(c));}
+    cdr.push_back(std::byte{0});
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto t = 1'700'000'000'000'000'000ULL +
+        static_cast<std::uint64_t>(static_cast<double>(i) * period_ms * 1e6);
+      if (auto st = bag.write(topic, cdr, t, t); !st) {
+        throw std::runtime_error("playback bag: " + st.message());
+      }
+    }
+    bag.close();
+  }
+  mantis::InitOptions io;
+  io.domain_id = 200 + static_cast<std::uint32_t>(getpid()) % 30;
+  io.localhost_only = true;
+  io.install_signal_handlers = false;
+  auto context = mantis::Context::make({"mantis-bench-bag"}, io);
+  auto node = std::make_shared<mantis::Node>("bench_player", mantis::NodeOptions().context(context)
+      .enable_rosout(false).start_parameter_event_publisher(false)
+      .start_parameter_services(false));
+  mantis_bag::PlayerOptions po;
+  po.uri = bag_dir;
+  po.progress = [](const std::string &) {};
+  mantis_bag::Player player(node, po);
+  auto stats = player.play();
+  std::filesystem::remove_all(bag_dir);
+  auto & l = stats.lateness_ns;
+  std::sort(l.begin(), l.end());
+  Jitter j;
+  j.messages = l.size();
+  if (!l.empty()) {
+    j.p50_us = static_cast<double>(l[l.size() / 2]) / 1e3;
+    j.p99_us = static_cast<double>(l[static_cast<std::size_t>(0.99 * static_cast<double>(l.size() - 1))]) / 1e3;
+    j.max_us = static_cast<double>(l.back()) / 1e3;
+  }
+  return j;
+}
+
 int main(int argc, char ** argv)
 {
   CLI::App app{"mantis-bench-bag: MCAP bag write and read throughput (MB/s) for large messages, "
@@ -110,6 +172,12 @@ int main(int argc, char ** argv)
   app.add_option("--repeats", repeats, "runs per measurement (best is reported)")->check(CLI::Range(1, 50));
   app.add_flag("--fsync", fsync_at_end, "fsync each file before stopping the clock");
   app.add_option("--seed", seed, "payload generator seed");
+  std::size_t playback_messages = 500;
+  double playback_period_ms = 2.0;
+  app.add_option("--playback-messages", playback_messages,
+      "messages of the playback-jitter run (0: skip it)");
+  app.add_option("--playback-period-ms", playback_period_ms, "message spacing of that run")
+  ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   const std::filesystem::path root(dir);
@@ -206,6 +274,12 @@ int main(int argc, char ** argv)
     std::filesystem::remove_all(bag_dir);
     results.push_back(res);
   }
+  Jitter jitter;
+  if (playback_messages > 0) {
+    std::cerr << "playback jitter: " << playback_messages << " messages every "
+              << playback_period_ms << " ms\n";
+    jitter = playback_jitter(root / "bag_playback", playback_messages, playback_period_ms);
+  }
   std::error_code ec;
   std::filesystem::remove(root, ec);
 
@@ -219,7 +293,9 @@ int main(int argc, char ** argv)
         "\"write_ratio_to_raw\":%.3f,\"file_bytes\":%" PRIu64 "}", i ? "," : "",
         r.compression.c_str(), r.write_mb_s, r.read_mb_s, r.ratio_to_raw, r.file_bytes);
     }
-    std::printf("]}\n");
+    std::printf("],\"playback\":{\"messages\":%zu,\"period_ms\":%.3f,\"lateness_p50_us\":%.1f,"
+      "\"lateness_p99_us\":%.1f,\"lateness_max_us\":%.1f}}\n", jitter.messages,
+      playback_period_ms, jitter.p50_us, jitter.p99_us, jitter.max_us);
   } else {
     std::printf("mantis-bench-bag: %zu messages x %zu bytes (%.1f MB), best of %d, dir %s%s\n",
       count, message_size, mb, repeats, dir.c_str(), fsync_at_end ? ", fsync" : "");
@@ -229,6 +305,11 @@ int main(int argc, char ** argv)
     for (const auto & r : results) {
       std::printf("%-12s %12.1f %12.1f %10.3f %14" PRIu64 "\n", r.compression.c_str(),
         r.write_mb_s, r.read_mb_s, r.ratio_to_raw, r.file_bytes);
+    }
+    if (jitter.messages > 0) {
+      std::printf("playback: %zu messages every %.3f ms, send lateness vs schedule: "
+        "p50 %.1f us, p99 %.1f us, max %.1f us\n", jitter.messages, playback_period_ms,
+        jitter.p50_us, jitter.p99_us, jitter.max_us);
     }
   }
   return 0;

@@ -16,5 +16,7 @@ struct ExitCode
 
 void register_info(CLI::App & app, ExitCode & exit_code);
 void register_reindex(CLI::App & app, ExitCode & exit_code);
+void register_record(CLI::App & app, ExitCode & exit_code);
+void register_play(CLI::App & app, ExitCode & exit_code);
 
 }  // namespace mantis_bag::cli

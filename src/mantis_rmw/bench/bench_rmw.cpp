@@ -58,14 +58,64 @@ QosProfile bench_qos() {
   return q;
 }
 
-std::unique_ptr<Participant> make_participant(std::uint32_t domain, bool localhost_only) {
+// Empty name: MANTIS_RMW_IMPLEMENTATION (default cyclonedds).
+Middleware& middleware(const std::string& name) { return name.empty() ? load_middleware() : load_middleware(name); }
+
+std::unique_ptr<Participant> make_participant(const std::string& rmw, std::uint32_t domain, bool localhost_only) {
   ParticipantOptions po = ParticipantOptions::from_environment();
   po.localhost_only = po.localhost_only || localhost_only;
-  return load_middleware().create_participant(domain, po);
+  return middleware(rmw).create_participant(domain, po);
 }
 
-int run_echo(std::uint32_t domain, bool localhost_only, const std::string& ping, const std::string& pong) {
-  auto participant = make_participant(domain, localhost_only);
+std::vector<std::string> split_commas(const std::string& text) {
+  std::vector<std::string> out;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    out.push_back(text.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
+// Runs `args` (args[0] is the program) to completion; with `capture`, returns
+// its stdout. Throws naming the command when it cannot start or fails.
+std::string run_child(std::vector<std::string> args, bool capture) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int fds[2] = {-1, -1};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (capture) {
+    if (pipe(fds) != 0) throw std::runtime_error("cannot create a pipe for the benchmark child");
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+  }
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  std::string out;
+  if (capture) {
+    close(fds[1]);
+    if (rc == 0) {
+      char buf[4096];
+      for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+    }
+    close(fds[0]);
+  }
+  if (rc != 0) throw std::runtime_error("cannot spawn " + args[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("benchmark run '" + args[2] + "' failed (see its messages above)");
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+int run_echo(const std::string& rmw, std::uint32_t domain, bool localhost_only, const std::string& ping,
+             const std::string& pong) {
+  auto participant = make_participant(rmw, domain, localhost_only);
   WriterOptions wo;
   wo.max_blocking_time = 10'000'000'000;
   auto reader = participant->create_reader(ping, kType, bench_qos());
@@ -123,7 +173,8 @@ double percentile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   CLI::App app{
       "Round-trip latency of serialised samples between two processes through mantis_rmw "
-      "(implementation from MANTIS_RMW_IMPLEMENTATION, default cyclonedds). Spawns itself as the echo peer."};
+      "(implementation from --rmw, else MANTIS_RMW_IMPLEMENTATION, default cyclonedds). Spawns itself as the "
+      "echo peer."};
   std::string sizes_text = "1K,16K,256K,1M,4M,8M";
   int iterations = 100;
   int warmup = 5;
@@ -136,6 +187,13 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
   app.add_flag("!--network", localhost_only, "use every interface instead of loopback only");
   app.add_flag("--json", json, "print exactly one JSON object on stdout");
+  std::string rmw_text;
+  std::string peer_rmw;
+  app.add_option("--rmw", rmw_text,
+                 "middleware(s) to measure, e.g. fastdds or cyclonedds,fastdds (several: one run each, in turn, "
+                 "in one table or one JSON object with \"runs\")");
+  app.add_option("--peer-rmw", peer_rmw, "middleware of the echo peer (default: the measured one), e.g. for a "
+                                         "cross-vendor round trip");
   std::string ping, pong;
   auto* echo = app.add_subcommand("echo", "(internal) run as the echo peer");
   echo->add_option("--ping", ping)->required();
@@ -144,8 +202,41 @@ int main(int argc, char** argv) {
 
   try {
     if (*echo) {
-      return run_echo(domain, localhost_only, ping, pong);
+      return run_echo(peer_rmw.empty() ? rmw_text : peer_rmw, domain, localhost_only, ping, pong);
     }
+    const std::vector<std::string> rmws = rmw_text.empty() ? std::vector<std::string>{} : split_commas(rmw_text);
+    for (const auto& r : rmws) {
+      if (r.empty()) throw std::invalid_argument("--rmw: empty middleware name in '" + rmw_text + "'");
+    }
+    if (rmws.size() > 1) {
+      // A process loads one middleware: run this program once per name.
+      std::vector<std::string> outputs;
+      for (std::size_t i = 0; i < rmws.size(); ++i) {
+        std::vector<std::string> args = {"/proc/self/exe", "--rmw", rmws[i], "--sizes", sizes_text,
+                                         "--iterations", std::to_string(iterations), "--warmup",
+                                         std::to_string(warmup), "--domain",
+                                         std::to_string((domain + i) % (kMaxDomainId + 1))};
+        if (!peer_rmw.empty()) {
+          args.push_back("--peer-rmw");
+          args.push_back(peer_rmw);
+        }
+        if (!localhost_only) args.push_back("--network");
+        if (json) args.push_back("--json");
+        if (!json) {
+          std::printf("== %s%s\n", rmws[i].c_str(), peer_rmw.empty() ? "" : (" <-> " + peer_rmw).c_str());
+          std::fflush(stdout);
+        }
+        outputs.push_back(run_child(std::move(args), json));
+        if (!json) std::printf("\n");
+      }
+      if (json) {
+        std::printf("{\"benchmark\":\"rmw_roundtrip_compare\",\"runs\":[");
+        for (std::size_t i = 0; i < outputs.size(); ++i) std::printf("%s%s", i ? "," : "", outputs[i].c_str());
+        std::printf("]}\n");
+      }
+      return 0;
+    }
+    const std::string rmw = rmws.empty() ? std::string() : rmws.front();
     std::vector<std::size_t> sizes;
     for (std::size_t start = 0; start <= sizes_text.size();) {
       const std::size_t comma = std::min(sizes_text.find(',', start), sizes_text.size());
@@ -159,7 +250,7 @@ int main(int argc, char** argv) {
 
     ping = "rt/mantis_bench_rmw/" + std::to_string(getpid()) + "/ping";
     pong = "rt/mantis_bench_rmw/" + std::to_string(getpid()) + "/pong";
-    auto participant = make_participant(domain, localhost_only);
+    auto participant = make_participant(rmw, domain, localhost_only);
     WriterOptions wo;
     wo.max_blocking_time = 10'000'000'000;
     auto writer = participant->create_writer(ping, kType, bench_qos(), wo);
@@ -169,6 +260,9 @@ int main(int argc, char** argv) {
 
     std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain)};
     if (!localhost_only) child_args.push_back("--network");
+    const std::string echo_rmw = peer_rmw.empty() ? std::string(middleware(rmw).name()) : peer_rmw;
+    child_args.push_back("--rmw");
+    child_args.push_back(echo_rmw);
     for (const auto& a : {std::string("echo"), std::string("--ping"), ping, std::string("--pong"), pong}) {
       child_args.push_back(a);
     }
@@ -179,8 +273,8 @@ int main(int argc, char** argv) {
     if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, cargv.data(), environ) != 0) {
       throw std::runtime_error("cannot spawn the echo peer (/proc/self/exe echo)");
     }
-    std::fprintf(stderr, "mantis-bench-rmw: %s, domain %u, echo pid %d; waiting for discovery\n",
-                 std::string(load_middleware().name()).c_str(), domain, static_cast<int>(child));
+    std::fprintf(stderr, "mantis-bench-rmw: %s (echo: %s), domain %u, echo pid %d; waiting for discovery\n",
+                 std::string(middleware(rmw).name()).c_str(), echo_rmw.c_str(), domain, static_cast<int>(child));
     const auto discovery_deadline = Clock::now() + std::chrono::seconds(30);
     while (writer->matched_readers() < 1 || reader->matched_writers() < 1) {
       if (Clock::now() > discovery_deadline) {
@@ -238,8 +332,9 @@ int main(int argc, char** argv) {
     waitpid(child, &status, 0);
 
     if (json) {
-      std::printf("{\"benchmark\":\"rmw_roundtrip\",\"implementation\":\"%s\",\"localhost_only\":%s,\"results\":[",
-                  std::string(load_middleware().name()).c_str(), localhost_only ? "true" : "false");
+      std::printf("{\"benchmark\":\"rmw_roundtrip\",\"implementation\":\"%s\",\"peer_implementation\":\"%s\","
+                  "\"localhost_only\":%s,\"results\":[",
+                  std::string(middleware(rmw).name()).c_str(), echo_rmw.c_str(), localhost_only ? "true" : "false");
       for (std::size_t i = 0; i < results.size(); ++i) {
         const auto& r = results[i];
         std::printf("%s{\"size_bytes\":%zu,\"iterations\":%d,\"timeouts\":%d,\"min_us\":%.1f,\"p50_us\":%.1f,"

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -57,21 +58,26 @@ bool valid_name(std::string_view name) {
   return true;
 }
 
-// Names of the libmantis_rmw_<name>.so files in `dir`, comma-separated.
+// Names of the libmantis_rmw_<name>.so files in `dir`, sorted, comma-separated.
 std::string plugins_in(const std::string& dir) {
-  std::string names;
-  std::error_code ec;
   if (dir.empty()) {
     return "(none)";
   }
+  std::vector<std::string> found;
+  std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string file = entry.path().filename().string();
     const std::string prefix = "libmantis_rmw_";
     const std::string suffix = ".so";
     if (file.size() > prefix.size() + suffix.size() && file.compare(0, prefix.size(), prefix) == 0 &&
         file.compare(file.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      names += (names.empty() ? "" : ", ") + file.substr(prefix.size(), file.size() - prefix.size() - suffix.size());
+      found.push_back(file.substr(prefix.size(), file.size() - prefix.size() - suffix.size()));
     }
+  }
+  std::sort(found.begin(), found.end());
+  std::string names;
+  for (const auto& n : found) {
+    names += (names.empty() ? "" : ", ") + n;
   }
   return names.empty() ? "(none)" : names;
 }

@@ -26,6 +26,7 @@ TEST(Loader, UnknownImplementationListsWhatWasSearched) {
   EXPECT_NE(msg.find("libmantis_rmw_nosuchdds.so"), std::string::npos) << msg;
   EXPECT_NE(msg.find("Searched:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("dynamic loader"), std::string::npos) << msg;
+  // Sorted; fastdds is there when the package was built with MANTIS_RMW_BUILD_FASTDDS.
   EXPECT_NE(msg.find("Implementations found next to libmantis_rmw.so: cyclonedds"), std::string::npos) << msg;
 }
 

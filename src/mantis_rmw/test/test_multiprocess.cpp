@@ -1,4 +1,8 @@
 // Two processes on loopback: this test and mantis_rmw_test_peer (an echo).
+// Built once per pair of backends: MANTIS_RMW_TEST_BACKEND is this process's
+// middleware, MANTIS_RMW_TEST_PEER_BACKEND the peer's, so the same tests
+// cover Cyclone <-> Cyclone, Fast DDS <-> Fast DDS and both cross-vendor pairs
+// (each echo test moves 4 MB samples in both directions).
 #include <gtest/gtest.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -29,7 +33,7 @@ class Peer {
  public:
   Peer(const std::string& in_topic, const std::string& out_topic, int count) {
     args_ = {MANTIS_RMW_TEST_PEER, std::to_string(test::test_domain_id()), in_topic, out_topic,
-             std::to_string(count), "60"};
+             std::to_string(count), "60", MANTIS_RMW_TEST_PEER_BACKEND};
     std::vector<char*> argv;
     for (auto& a : args_) {
       argv.push_back(a.data());
@@ -71,7 +75,7 @@ class Peer {
 std::unique_ptr<Participant> make_participant() {
   ParticipantOptions po;
   po.localhost_only = true;
-  return load_middleware("cyclonedds").create_participant(test::test_domain_id(), po);
+  return load_middleware(MANTIS_RMW_TEST_BACKEND).create_participant(test::test_domain_id(), po);
 }
 
 TEST(MultiProcess, FourMegabyteSamplesEchoByteIdentical) {
@@ -81,6 +85,9 @@ TEST(MultiProcess, FourMegabyteSamplesEchoByteIdentical) {
   auto participant = make_participant();
   QosProfile qos = QosProfile::default_profile();
   qos.depth = 2;
+  // A sample written before the remote reader has matched our writer (discovery
+  // is not symmetric in time, notably across vendors) still reaches it.
+  qos.durability = Durability::transient_local;
   WriterOptions wo;
   wo.max_blocking_time = 5'000'000'000;
   auto writer = participant->create_writer(ping, kType, qos, wo);
@@ -126,15 +133,33 @@ TEST(MultiProcess, RemoteWriterAppearsAndDisappearsInGraph) {
     }
     return n;
   };
-  auto writer = participant->create_writer(ping, kType, QosProfile::default_profile());
+  QosProfile qos = QosProfile::default_profile();
+  qos.durability = Durability::transient_local;  // what the peer's reader requests
+  auto writer = participant->create_writer(ping, kType, qos);
   Peer peer(ping, pong, 1);
   ASSERT_TRUE(peer.started());
   ASSERT_TRUE(test::wait_until([&] { return count(true) == 1; }, 20s));
+  Gid peer_participant;
   {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_EQ(events.front().type, kType);
     EXPECT_NE(events.front().participant_gid, participant->gid());
+    peer_participant = events.front().participant_gid;
   }
+  // The peer's participant USER_DATA crosses over too (also between vendors).
+  std::string peer_user_data;
+  EXPECT_TRUE(test::wait_until(
+      [&] {
+        for (const auto& e : participant->graph_snapshot()) {
+          if (e.kind == EntityKind::participant && e.gid == peer_participant) {
+            peer_user_data = e.user_data;
+            return true;
+          }
+        }
+        return false;
+      },
+      20s));
+  EXPECT_EQ(peer_user_data, "enclave=/;");
   ASSERT_TRUE(test::wait_until([&] { return writer->matched_readers() == 1; }, 20s));
   const auto p = test::make_payload(16, 9);
   ASSERT_TRUE(writer->write(p.data(), p.size()).ok());

@@ -1,8 +1,9 @@
 // Helper process for test_multiprocess: echoes every sample received on one
 // topic back on another, byte for byte, on a loopback-only participant.
 //
-//   mantis_rmw_test_peer <domain> <in_topic> <out_topic> <count> <timeout_s>
+//   mantis_rmw_test_peer <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend>]
 //
+// <backend> is the middleware to load (default "cyclonedds").
 // Exits 0 after echoing <count> samples, 1 on timeout or error, 2 on bad usage.
 #include <chrono>
 #include <cstdio>
@@ -15,8 +16,8 @@
 #include "test_support.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 6) {
-    std::fprintf(stderr, "usage: %s <domain> <in_topic> <out_topic> <count> <timeout_s>\n", argv[0]);
+  if (argc != 6 && argc != 7) {
+    std::fprintf(stderr, "usage: %s <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend>]\n", argv[0]);
     return 2;
   }
   using namespace mantis::rmw;
@@ -26,12 +27,16 @@ int main(int argc, char** argv) {
     const std::string out_topic = argv[3];
     const int count = std::stoi(argv[4]);
     const auto timeout = std::chrono::seconds(std::stoi(argv[5]));
+    const std::string backend = argc == 7 ? argv[6] : "cyclonedds";
 
     ParticipantOptions po;
     po.localhost_only = true;
-    auto participant = load_middleware("cyclonedds").create_participant(domain, po);
+    auto participant = load_middleware(backend).create_participant(domain, po);
     QosProfile qos = QosProfile::default_profile();
     qos.depth = 2;
+    // A sample written before the remote reader has matched our writer (discovery
+    // is not symmetric in time, notably across vendors) still reaches it.
+    qos.durability = Durability::transient_local;
     WriterOptions wo;
     wo.max_blocking_time = 5'000'000'000;
     auto reader = participant->create_reader(in_topic, "mantis_msgs::msg::dds_::Blob_", qos);

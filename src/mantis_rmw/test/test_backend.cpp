@@ -1,5 +1,7 @@
-// Behaviour of the Cyclone DDS plugin inside one process (two participants
-// on one domain, loopback only).
+// Behaviour of one middleware plugin inside one process (two participants on
+// one domain, loopback only). Built once per backend: MANTIS_RMW_TEST_BACKEND
+// names it ("cyclonedds" -> test_cyclonedds, "fastdds" -> test_fastdds),
+// since a process can load only one middleware.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -24,10 +26,10 @@ using test::wait_until;
 
 constexpr const char* kType = "mantis_msgs::msg::dds_::Blob_";
 
-class CycloneTest : public ::testing::Test {
+class BackendTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    Middleware& mw = load_middleware("cyclonedds");
+    Middleware& mw = load_middleware(MANTIS_RMW_TEST_BACKEND);
     ParticipantOptions options;
     options.localhost_only = true;
     a_ = mw.create_participant(test::test_domain_id(), options);
@@ -42,7 +44,7 @@ class CycloneTest : public ::testing::Test {
   std::unique_ptr<Participant> b_;
 };
 
-TEST_F(CycloneTest, SmallSampleArrivesByteIdenticalWithMetadata) {
+TEST_F(BackendTest, SmallSampleArrivesByteIdenticalWithMetadata) {
   const std::string topic = unique_topic("small");
   auto reader = b_->create_reader(topic, kType, QosProfile::default_profile());
   auto writer = a_->create_writer(topic, kType, QosProfile::default_profile());
@@ -67,7 +69,7 @@ TEST_F(CycloneTest, SmallSampleArrivesByteIdenticalWithMetadata) {
   EXPECT_FALSE(reader->take(s));
 }
 
-TEST_F(CycloneTest, EightMegabyteSampleArrivesByteIdentical) {
+TEST_F(BackendTest, EightMegabyteSampleArrivesByteIdentical) {
   const std::string topic = unique_topic("large");
   auto reader = b_->create_reader(topic, kType, QosProfile::default_profile());
   auto writer = a_->create_writer(topic, kType, QosProfile::default_profile());
@@ -80,7 +82,7 @@ TEST_F(CycloneTest, EightMegabyteSampleArrivesByteIdentical) {
   EXPECT_TRUE(s.data == payload);
 }
 
-TEST_F(CycloneTest, ReliableKeepLastDeliversInWriteOrder) {
+TEST_F(BackendTest, ReliableKeepLastDeliversInWriteOrder) {
   const std::string topic = unique_topic("order");
   QosProfile qos = QosProfile::default_profile();
   qos.depth = 100;
@@ -100,7 +102,7 @@ TEST_F(CycloneTest, ReliableKeepLastDeliversInWriteOrder) {
   EXPECT_FALSE(reader->take(s));
 }
 
-TEST_F(CycloneTest, TransientLocalLateJoinerGetsLastSamples) {
+TEST_F(BackendTest, TransientLocalLateJoinerGetsLastSamples) {
   const std::string topic = unique_topic("latched");
   QosProfile qos = QosProfile::default_profile();
   qos.durability = Durability::transient_local;
@@ -120,7 +122,7 @@ TEST_F(CycloneTest, TransientLocalLateJoinerGetsLastSamples) {
   EXPECT_FALSE(reader->take(s)) << "only the last 3 samples (the writer's depth) are kept";
 }
 
-TEST_F(CycloneTest, BestEffortWriterAndReliableReaderReportIncompatibleQos) {
+TEST_F(BackendTest, BestEffortWriterAndReliableReaderReportIncompatibleQos) {
   const std::string topic = unique_topic("incompatible");
   std::mutex m;
   std::vector<QosEvent> reader_events;
@@ -145,7 +147,7 @@ TEST_F(CycloneTest, BestEffortWriterAndReliableReaderReportIncompatibleQos) {
   EXPECT_NE(check.reason.find("reliability"), std::string::npos);
 }
 
-TEST_F(CycloneTest, DiscoveryReportsWriterWithTypeQosAndUserDataUntilDestroyed) {
+TEST_F(BackendTest, DiscoveryReportsWriterWithTypeQosAndUserDataUntilDestroyed) {
   const std::string topic = unique_topic("discovered");
   std::mutex m;
   std::vector<GraphEvent> events;
@@ -197,7 +199,7 @@ TEST_F(CycloneTest, DiscoveryReportsWriterWithTypeQosAndUserDataUntilDestroyed) 
   b_->set_graph_listener({});
 }
 
-TEST_F(CycloneTest, GraphListenerReplaysOwnEntitiesAndParticipantUserData) {
+TEST_F(BackendTest, GraphListenerReplaysOwnEntitiesAndParticipantUserData) {
   const std::string topic = unique_topic("own");
   auto reader = a_->create_reader(topic, kType, QosProfile::sensor_data());
   ASSERT_TRUE(wait_until(
@@ -230,7 +232,7 @@ TEST_F(CycloneTest, GraphListenerReplaysOwnEntitiesAndParticipantUserData) {
   EXPECT_TRUE(saw_participant);
 }
 
-TEST_F(CycloneTest, GraphListenerMayCreateEntities) {
+TEST_F(BackendTest, GraphListenerMayCreateEntities) {
   const std::string topic = unique_topic("react");
   std::mutex m;
   std::unique_ptr<Reader> reacting_reader;
@@ -250,14 +252,19 @@ TEST_F(CycloneTest, GraphListenerMayCreateEntities) {
   EXPECT_EQ(reacting_reader->matched_writers(), 1);
 }
 
-TEST_F(CycloneTest, IgnoreLocalSkipsOwnParticipantsWriters) {
+TEST_F(BackendTest, IgnoreLocalSkipsOwnParticipantsWriters) {
   const std::string topic = unique_topic("ignore_local");
   ReaderOptions ro;
   ro.ignore_local = true;
-  auto own_reader = a_->create_reader(topic, kType, QosProfile::default_profile(), ro);
-  auto other_reader = b_->create_reader(topic, kType, QosProfile::default_profile(), ro);
-  auto writer = a_->create_writer(topic, kType, QosProfile::default_profile());
-  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() >= 1; }, 5s));
+  // Transient-local: the sample reaches the other reader even if the writer
+  // matches it only after the write (with Fast DDS, the writer may count the
+  // own participant's reader first).
+  QosProfile qos = QosProfile::default_profile();
+  qos.durability = Durability::transient_local;
+  auto own_reader = a_->create_reader(topic, kType, qos, ro);
+  auto other_reader = b_->create_reader(topic, kType, qos, ro);
+  auto writer = a_->create_writer(topic, kType, qos);
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() >= 1 && other_reader->matched_writers() == 1; }, 5s));
   const auto p = make_payload(100, 7);
   ASSERT_TRUE(writer->write(p.data(), p.size()).ok());
   SerializedSample s;
@@ -268,7 +275,7 @@ TEST_F(CycloneTest, IgnoreLocalSkipsOwnParticipantsWriters) {
   EXPECT_EQ(own_reader->matched_writers(), 0);
 }
 
-TEST_F(CycloneTest, DataAvailableAndMatchedCallbacksFire) {
+TEST_F(BackendTest, DataAvailableAndMatchedCallbacksFire) {
   const std::string topic = unique_topic("callbacks");
   auto reader = b_->create_reader(topic, kType, QosProfile::default_profile());
   std::atomic<int> data_calls{0};
@@ -286,7 +293,7 @@ TEST_F(CycloneTest, DataAvailableAndMatchedCallbacksFire) {
   EXPECT_TRUE(wait_until([&] { return matched_now.load() == 0; }, 5s));
 }
 
-TEST_F(CycloneTest, WriteRejectsSampleWithoutEncapsulationHeader) {
+TEST_F(BackendTest, WriteRejectsSampleWithoutEncapsulationHeader) {
   auto writer = a_->create_writer(unique_topic("short"), kType, QosProfile::default_profile());
   const std::uint8_t bytes[3] = {0, 1, 0};
   const Status st = writer->write(bytes, sizeof bytes);
@@ -294,7 +301,7 @@ TEST_F(CycloneTest, WriteRejectsSampleWithoutEncapsulationHeader) {
   EXPECT_NE(st.message().find("4-byte encapsulation header"), std::string::npos);
 }
 
-TEST_F(CycloneTest, CreateRejectsBadNamesAndQos) {
+TEST_F(BackendTest, CreateRejectsBadNamesAndQos) {
   EXPECT_THROW(a_->create_writer("", kType, QosProfile::default_profile()), std::invalid_argument);
   EXPECT_THROW(a_->create_reader("rt/" + std::string(300, 'x'), kType, QosProfile::default_profile()),
                std::invalid_argument);
@@ -308,7 +315,7 @@ TEST_F(CycloneTest, CreateRejectsBadNamesAndQos) {
                std::invalid_argument);
 }
 
-TEST_F(CycloneTest, MissedDeadlineIsCountedOnBothSides) {
+TEST_F(BackendTest, MissedDeadlineIsCountedOnBothSides) {
   const std::string topic = unique_topic("deadline");
   QosProfile qos = QosProfile::default_profile();
   qos.deadline = 20'000'000;  // 20 ms
@@ -327,11 +334,11 @@ TEST_F(CycloneTest, MissedDeadlineIsCountedOnBothSides) {
   EXPECT_GE(reader_deadline_events.load(), 1);
 }
 
-TEST_F(CycloneTest, ParticipantGidsDifferAndDomainIsReported) {
+TEST_F(BackendTest, ParticipantGidsDifferAndDomainIsReported) {
   EXPECT_NE(a_->gid(), b_->gid());
   EXPECT_EQ(a_->gid(), a_->gid().participant());
   EXPECT_EQ(a_->domain_id(), test::test_domain_id());
-  EXPECT_THROW(load_middleware("cyclonedds").create_participant(kMaxDomainId + 1, {}), std::invalid_argument);
+  EXPECT_THROW(load_middleware(MANTIS_RMW_TEST_BACKEND).create_participant(kMaxDomainId + 1, {}), std::invalid_argument);
 }
 
 }  // namespace
@@ -340,6 +347,11 @@ TEST_F(CycloneTest, ParticipantGidsDifferAndDomainIsReported) {
 namespace mantis::rmw {
 namespace {
 
+TEST(BackendConfig, LoadedImplementationIsTheBackendUnderTest) {
+  EXPECT_EQ(load_middleware(MANTIS_RMW_TEST_BACKEND).name(), MANTIS_RMW_TEST_BACKEND);
+}
+
+#ifdef MANTIS_RMW_TEST_CYCLONEDDS
 // Outside the fixture, so no domain is open in this process yet.
 TEST(CycloneConfig, UserCycloneddsUriIsAppliedAfterOurs) {
   ParticipantOptions options;
@@ -350,7 +362,7 @@ TEST(CycloneConfig, UserCycloneddsUriIsAppliedAfterOurs) {
          1);
   std::string message;
   try {
-    load_middleware("cyclonedds").create_participant(test::test_domain_id(), options);
+    load_middleware(MANTIS_RMW_TEST_BACKEND).create_participant(test::test_domain_id(), options);
   } catch (const std::runtime_error& e) {
     message = e.what();
   }
@@ -358,15 +370,16 @@ TEST(CycloneConfig, UserCycloneddsUriIsAppliedAfterOurs) {
   EXPECT_NE(message.find("cannot create Cyclone DDS domain"), std::string::npos) << message;
   EXPECT_NE(message.find("<FragmentSize>bogus</FragmentSize>"), std::string::npos) << message;
   // Without it the same call works.
-  EXPECT_NO_THROW(load_middleware("cyclonedds").create_participant(test::test_domain_id(), options));
+  EXPECT_NO_THROW(load_middleware(MANTIS_RMW_TEST_BACKEND).create_participant(test::test_domain_id(), options));
 }
+#endif
 
-TEST(CycloneConfig, ParticipantUserDataCarriesEnclaveAndExtras) {
+TEST(BackendConfig, ParticipantUserDataCarriesEnclaveAndExtras) {
   ParticipantOptions options;
   options.localhost_only = true;
   options.enclave = "/mantis/arm";
   options.user_data = "mantis=1;";
-  auto p = load_middleware("cyclonedds").create_participant(test::test_domain_id(), options);
+  auto p = load_middleware(MANTIS_RMW_TEST_BACKEND).create_participant(test::test_domain_id(), options);
   ASSERT_TRUE(wait_until(
       [&] {
         for (const auto& e : p->graph_snapshot()) {

@@ -1,0 +1,23 @@
+# Calibrated in simulation by (see src/mantis_scanner/tools/sim_calibrate.cpp):
+#   mantis-scanner-sim-calibrate --world config/worlds/office4.yaml --desks 4 --every 5 \
+#     --camera-out config/scanner/sim_camera.yaml --laser-out config/scanner/sim_laser.yaml
+image_width: 640
+image_height: 480
+camera_name: mantis_sim_camera
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [-0.04, 0.02, 0, 0, 0]
+rectification_matrix:
+  rows: 3
+  cols: 3
+  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]
+projection_matrix:
+  rows: 3
+  cols: 4
+  data: [525, 0, 319.5, 0, 0, 525, 239.5, 0, 0, 0, 1, 0]

@@ -1,0 +1,102 @@
+// mantis-bench-detection: trains a small 3-D patch detector on synthetic scenes, then times
+// detection on one synthetic 640x480 scene. Training time is reported separately.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/patch_detector.hpp"
+#include "mantis_detection/synthetic.hpp"
+
+int main(int argc, char ** argv)
+{
+  using namespace mantis::detection;
+  using Clock = std::chrono::steady_clock;
+  CLI::App app{"Benchmark of the patch detector: trains on synthetic 160x120 scenes (seeded), then "
+    "detects mugs in a synthetic 640x480 scene; prints ms per image"};
+  bool json = false;
+  int repeats = 5;
+  int train_scenes = 20;
+  bool vision_only = false;
+  app.add_flag("--json", json, "print exactly one JSON object on stdout");
+  app.add_option("--repeats", repeats, "timed detection runs")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--train-scenes", train_scenes, "synthetic training scenes")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--vision-only", vision_only, "benchmark the 2-D variant (no depth, no pruning)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<TrainingImage> train;
+  for (int i = 0; i < train_scenes; ++i) {
+    SyntheticSceneParams sp;
+    sp.seed = 1000 + static_cast<std::uint64_t>(i);
+    const auto s = render_mug_scene(sp);
+    train.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs});
+  }
+  PatchDetectorParams p;
+  p.use_depth = !vision_only;
+  p.dictionary.num_patches = 60;
+  p.boost.rounds = 60;
+  p.seed = 3;
+  std::cerr << "training on " << train_scenes << " scenes...\n";
+  const auto t0 = Clock::now();
+  TrainingReport report;
+  const PatchDetector trained = PatchDetector::train(train, p, &report);
+  const double train_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+  // The 640x480 scene has four times the focal length: the same mugs are four times larger in
+  // pixels, so the detector runs with pyramid scales 4x smaller (objects 96-128 px).
+  PatchDetectorParams dp = trained.params();
+  SyntheticSceneParams sp;
+  sp.size = {640, 480};
+  sp.fx = 640.0;
+  sp.num_mugs = 3;
+  sp.num_pictures = 3;
+  sp.clutter = 12;
+  sp.seed = 77;
+  const auto scene = render_mug_scene(sp);
+  const double factor = 0.25;
+  std::cerr << "detecting (" << repeats << " runs)...\n";
+  std::vector<double> times;
+  std::vector<Detection> dets;
+  DetectionStats stats;
+  PatchDetectorParams scaled = dp;
+  scaled.max_scale = dp.max_scale * factor;
+  scaled.min_scale = dp.min_scale * factor;
+  const PatchDetector det = PatchDetector::with_params(trained, scaled);
+  for (int r = 0; r < repeats; ++r) {
+    const auto a = Clock::now();
+    dets = det.detect(scene.image, scene.depth, scene.fx, scene.fy, &stats);
+    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+  }
+  std::sort(times.begin(), times.end());
+  const double median_ms = times[times.size() / 2];
+  std::vector<GroundTruth> gt;
+  for (const auto & b : scene.mugs) {
+    gt.push_back(GroundTruth{0, "mug", b, false});
+  }
+  const auto ev = evaluate_class(dets, gt, "mug");
+  const double mpix = 640.0 * 480.0 / 1e6;
+  if (json) {
+    std::printf("{\"variant\": \"%s\", \"image\": [640, 480], \"train_ms\": %.1f, \"train_scenes\": %d, "
+      "\"patches\": %d, \"stumps\": %zu, \"detect_ms_median\": %.2f, \"detect_ms_min\": %.2f, "
+      "\"megapixels_per_s\": %.3f, \"windows\": %lld, \"pruned\": %lld, \"scored\": %lld, "
+      "\"scene_ap\": %.3f}\n",
+      vision_only ? "2d" : "3d", train_ms, train_scenes, report.final_patches,
+      det.classifier().stumps().size(), median_ms, times.front(), mpix / (median_ms / 1000.0),
+      stats.windows, stats.pruned, stats.scored, ev.average_precision);
+  } else {
+    std::printf("variant              %s\n", vision_only ? "2-D (intensity+gradient)" : "3-D (intensity+gradient+depth, pruning)");
+    std::printf("training             %.1f ms (%d scenes, %d positives, %d+%d negatives, %d patches, %zu stumps)\n",
+      train_ms, train_scenes, report.positives, report.negatives, report.hard_negatives,
+      report.final_patches, det.classifier().stumps().size());
+    std::printf("detect 640x480       %.2f ms median, %.2f ms min over %d runs (%.2f Mpixel/s)\n",
+      median_ms, times.front(), repeats, mpix / (median_ms / 1000.0));
+    std::printf("windows              %lld (pruned %lld, scored %lld)\n", stats.windows, stats.pruned, stats.scored);
+    std::printf("scene AP             %.3f (%zu mugs, %zu pictures)\n", ev.average_precision,
+      scene.mugs.size(), scene.pictures.size());
+  }
+  return 0;
+}

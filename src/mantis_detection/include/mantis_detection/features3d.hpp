@@ -1,0 +1,88 @@
+// 3-D features of a candidate window and their logistic combination with the 2-D detector's
+// score (Gould et al., "Multi-modal robotic perception").
+//
+// For the pixels of a window with depth, back-projected through the camera intrinsics: height above
+// the floor plane (mean, std, min, max), distance from the camera (mean, std), surface variation
+// (RMS residual of a least-squares plane), surface orientation (|fitted normal . up|), support
+// (signed distance from the window's lowest point to the supporting plane, |support normal . up|),
+// metric width and height (pixel size x median depth / focal length) and the valid-depth fraction.
+// A logistic regression (IRLS with L2 on standardised features) combines them with the 2-D log-odds.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "mantis_detection/evaluation.hpp"
+
+namespace mantis::detection
+{
+
+struct CameraIntrinsics
+{
+  double fx = 0.0;
+  double fy = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+};
+
+/// Plane n . p + d = 0 in the camera frame, |n| = 1, n pointing up (away from the ground).
+struct Plane
+{
+  Eigen::Vector3d normal{0.0, -1.0, 0.0};
+  double offset = 0.0;
+  double distance(const Eigen::Vector3d & p) const { return normal.dot(p) + offset; }
+};
+
+inline constexpr int kNumFeatures3d = 13;
+
+/// Names of the features, in order.
+const std::array<const char *, kNumFeatures3d> & feature3d_names();
+
+/// Features of `box` (pixels) in `depth` (CV_32FC1 metres, NaN = missing). Without a floor the
+/// height features use the camera's up direction (-y) through the camera centre; without a support
+/// plane the support features are 0. A window with fewer than 3 valid pixels gives all-zero
+/// geometry and a valid fraction below 3 / area.
+Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
+  const CameraIntrinsics & intrinsics, const std::optional<Plane> & floor = std::nullopt,
+  const std::optional<Plane> & support = std::nullopt);
+
+struct LogisticParams
+{
+  double l2 = 1e-2;         ///< ridge penalty on the (standardised) weights, not the bias
+  int max_iterations = 50;
+  double tolerance = 1e-8;  ///< stop when the largest weight change falls below this
+};
+
+void validate(const LogisticParams & params);
+
+/// Binary logistic regression fitted by iteratively reweighted least squares. Deterministic (no
+/// random initialisation: weights start at zero).
+class LogisticRegression
+{
+public:
+  /// Rows of x are samples; labels 0 or 1.
+  void fit(const Eigen::MatrixXd & x, const std::vector<int> & labels, const LogisticParams & params = {});
+  double probability(const Eigen::VectorXd & x) const;
+  /// Log-odds w . standardise(x) + b.
+  double decision(const Eigen::VectorXd & x) const;
+  const Eigen::VectorXd & weights() const { return w_; }
+  double bias() const { return b_; }
+  int iterations() const { return iterations_; }
+
+private:
+  Eigen::VectorXd mean_;
+  Eigen::VectorXd scale_;
+  Eigen::VectorXd w_;
+  double b_ = 0.0;
+  int iterations_ = 0;
+};
+
+/// [2-D score, 3-D features...] as one row for the combination.
+Eigen::VectorXd combine_features(double score_2d, const Eigen::VectorXd & features_3d);
+
+}  // namespace mantis::detection

@@ -1,0 +1,138 @@
+// Sliding-window patch detector (STAIR paper IV): a patch dictionary per class, Gentle AdaBoost on
+// patch responses, hard-negative mining, and -- for the 3-D variant -- depth channels plus
+// candidate pruning from depth before any patch response is looked at.
+//
+// Training, per class: positive windows are cut from the labelled boxes (scaled to the canonical
+// window, with small seeded jitter), the dictionary is drawn from them, random negatives are drawn
+// from the training images away from the objects, Gentle Boost is trained, unused patches are
+// trimmed, the detector is run on the training images and its top-scoring false positives are
+// added as negatives, and the classifier is retrained.
+//
+// Detection: an image pyramid (scales from max_scale down to min_scale by scale_step), response
+// maps per level, every window position at `stride`, candidate pruning, score = boosted sum
+// (log-odds-like), greedy NMS over all levels.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mantis_detection/boosting.hpp"
+#include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/patch_dictionary.hpp"
+
+namespace mantis::detection
+{
+
+/// Candidate pruning from depth: a window is skipped when too few of its pixels have depth, when
+/// no consistent surface is visible (too few pixels within `surface_band` of the median depth), or
+/// when its metric size (pixel size x median depth / focal length) is outside the class's range.
+struct DepthPruningParams
+{
+  bool enabled = true;
+  double min_valid_fraction = 0.5;
+  double surface_band = 0.15;          ///< metres around the window's median depth
+  double min_surface_fraction = 0.4;
+  double min_width = 0.06;             ///< metres
+  double max_width = 0.18;
+  double min_height = 0.06;
+  double max_height = 0.18;
+};
+
+struct PatchDetectorParams
+{
+  std::string class_name = "mug";
+  cv::Size window{24, 24};             ///< canonical window (pixels at the pyramid level)
+  /// 3-D variant: depth channel in the dictionary and depth-based pruning. false = vision only
+  /// (intensity + gradient). The dictionary's channel list is set from this flag.
+  bool use_depth = false;
+  DictionaryParams dictionary;
+  BoostParams boost;
+  int jitter_copies = 2;               ///< extra positives per box, shifted/scaled at random
+  int negatives_per_image = 30;
+  int hard_negative_rounds = 1;
+  int hard_negatives_per_image = 10;
+  int stride = 2;                      ///< pixels at each pyramid level
+  double max_scale = 1.0;              ///< first pyramid level = image resized by this factor
+  double min_scale = 0.7;
+  double scale_step = 1.15;
+  double nms_iou = 0.3;
+  double score_threshold = -1.0;       ///< windows scoring at or below are dropped
+  int max_detections = 50;             ///< per image, after NMS
+  DepthPruningParams pruning;          ///< used only with use_depth
+  std::uint64_t seed = 1;
+};
+
+/// Throws std::invalid_argument naming the bad field.
+void validate(const PatchDetectorParams & params);
+
+struct TrainingImage
+{
+  cv::Mat image;               ///< CV_8UC1 or CV_8UC3
+  cv::Mat depth;               ///< CV_32FC1 metres (required for the 3-D variant)
+  double fx = 0.0;             ///< focal lengths in pixels (required for depth pruning)
+  double fy = 0.0;
+  std::vector<Box> objects;    ///< boxes of the detector's class
+};
+
+struct TrainingReport
+{
+  int positives = 0;
+  int negatives = 0;           ///< random negatives
+  int hard_negatives = 0;
+  int initial_patches = 0;
+  int final_patches = 0;
+  std::vector<double> loss;    ///< training loss of the final boosting run
+};
+
+struct DetectionStats
+{
+  long long windows = 0;       ///< windows in the pyramid
+  long long pruned = 0;        ///< skipped by depth pruning
+  long long scored = 0;
+};
+
+class PatchDetector
+{
+public:
+  PatchDetector() = default;
+
+  static PatchDetector train(const std::vector<TrainingImage> & images,
+    const PatchDetectorParams & params, TrainingReport * report = nullptr);
+
+  /// Detections (class = params.class_name, image_id = 0) in original image pixels, best first.
+  /// `depth` may be empty only for the vision-only variant.
+  std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, double fx, double fy,
+    DetectionStats * stats = nullptr) const;
+
+  /// Boosted score of the window `box` (original pixels), computed on a crop as in training.
+  double score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const;
+
+  /// Copy of a trained detector with new detection-time parameters (stride, pyramid scales, NMS,
+  /// score threshold, max_detections, pruning). Training-time fields (class, window, use_depth)
+  /// must match; throws std::invalid_argument otherwise.
+  static PatchDetector with_params(const PatchDetector & trained, const PatchDetectorParams & params);
+
+  /// Model file (YAML): detection parameters, dictionary (channel, offset, template values) and
+  /// the boosted stumps. from_yaml throws std::invalid_argument naming the missing or bad field.
+  std::string to_yaml() const;
+  static PatchDetector from_yaml(const std::string & text);
+
+  const PatchDictionary & dictionary() const { return dict_; }
+  const BoostedClassifier & classifier() const { return classifier_; }
+  const PatchDetectorParams & params() const { return params_; }
+
+  /// Whether a window passes depth pruning (always true without use_depth or pruning disabled).
+  /// `depth` at the level's resolution, `scale` = level size / original size.
+  bool passes_pruning(const cv::Mat & depth, cv::Rect window, double scale, double fx, double fy) const;
+
+private:
+  PatchDetectorParams params_;
+  PatchDictionary dict_;
+  BoostedClassifier classifier_;
+};
+
+}  // namespace mantis::detection

@@ -1,0 +1,181 @@
+#include "mantis_detection/features3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Dense>
+
+namespace mantis::detection
+{
+
+const std::array<const char *, kNumFeatures3d> & feature3d_names()
+{
+  static const std::array<const char *, kNumFeatures3d> names = {
+    "height_mean", "height_std", "height_min", "height_max", "distance_mean", "distance_std",
+    "surface_variation", "surface_orientation", "support_distance", "support_orientation",
+    "metric_width", "metric_height", "valid_fraction"};
+  return names;
+}
+
+Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
+  const CameraIntrinsics & k, const std::optional<Plane> & floor, const std::optional<Plane> & support)
+{
+  if (depth.type() != CV_32FC1) {
+    throw std::invalid_argument("compute_features3d: depth must be CV_32FC1");
+  }
+  if (!(k.fx > 0.0) || !(k.fy > 0.0)) {
+    throw std::invalid_argument("compute_features3d: intrinsics need fx > 0 and fy > 0");
+  }
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(kNumFeatures3d);
+  const cv::Rect r = cv::Rect(static_cast<int>(std::floor(box.x)), static_cast<int>(std::floor(box.y)),
+      static_cast<int>(std::lround(box.w)), static_cast<int>(std::lround(box.h))) &
+    cv::Rect(0, 0, depth.cols, depth.rows);
+  if (r.area() <= 0) {
+    return f;
+  }
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<double> depths;
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const float * row = depth.ptr<float>(y);
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const double z = row[x];
+      if (std::isfinite(z) && z > 0.0) {
+        pts.emplace_back((x - k.cx) * z / k.fx, (y - k.cy) * z / k.fy, z);
+        depths.push_back(z);
+      }
+    }
+  }
+  f[12] = static_cast<double>(pts.size()) / r.area();
+  if (pts.size() < 3) {
+    return f;
+  }
+  const Plane ground = floor.value_or(Plane{});
+  const Eigen::Vector3d up = ground.normal.normalized();
+  const double n = static_cast<double>(pts.size());
+  double hs = 0.0, hs2 = 0.0, hmin = 1e300, hmax = -1e300, ds = 0.0, ds2 = 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto & p : pts) {
+    const double h = ground.distance(p);
+    hs += h;
+    hs2 += h * h;
+    hmin = std::min(hmin, h);
+    hmax = std::max(hmax, h);
+    const double d = p.norm();
+    ds += d;
+    ds2 += d * d;
+    mean += p;
+  }
+  mean /= n;
+  f[0] = hs / n;
+  f[1] = std::sqrt(std::max(0.0, hs2 / n - f[0] * f[0]));
+  f[2] = hmin;
+  f[3] = hmax;
+  f[4] = ds / n;
+  f[5] = std::sqrt(std::max(0.0, ds2 / n - f[4] * f[4]));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto & p : pts) {
+    const Eigen::Vector3d q = p - mean;
+    cov += q * q.transpose();
+  }
+  cov /= n;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  // Smallest eigenvalue = mean squared residual of the least-squares plane.
+  f[6] = std::sqrt(std::max(0.0, es.eigenvalues()[0]));
+  f[7] = std::abs(es.eigenvectors().col(0).dot(up));
+  if (support) {
+    double lowest = 1e300;
+    for (const auto & p : pts) {
+      lowest = std::min(lowest, support->distance(p));
+    }
+    f[8] = lowest;
+    f[9] = std::abs(support->normal.normalized().dot(up));
+  }
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+  const double med = depths[depths.size() / 2];
+  f[10] = box.w * med / k.fx;
+  f[11] = box.h * med / k.fy;
+  return f;
+}
+
+void validate(const LogisticParams & params)
+{
+  if (!(params.l2 >= 0.0) || params.max_iterations < 1 || !(params.tolerance > 0.0)) {
+    throw std::invalid_argument("LogisticParams: need l2 >= 0, max_iterations >= 1, tolerance > 0");
+  }
+}
+
+void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> & labels,
+  const LogisticParams & params)
+{
+  validate(params);
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
+  if (n < 2 || d < 1 || labels.size() != static_cast<std::size_t>(n)) {
+    throw std::invalid_argument("LogisticRegression::fit: need >= 2 samples and one label per row");
+  }
+  Eigen::VectorXd y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int l = labels[static_cast<std::size_t>(i)];
+    if (l != 0 && l != 1) {
+      throw std::invalid_argument("LogisticRegression::fit: labels must be 0 or 1");
+    }
+    y[i] = l;
+  }
+  mean_ = x.colwise().mean().transpose();
+  scale_.resize(d);
+  for (Eigen::Index j = 0; j < d; ++j) {
+    const double sd = std::sqrt((x.col(j).array() - mean_[j]).square().mean());
+    scale_[j] = sd > 1e-12 ? sd : 1.0;
+  }
+  // Design matrix with a bias column last.
+  Eigen::MatrixXd a(n, d + 1);
+  for (Eigen::Index j = 0; j < d; ++j) {
+    a.col(j) = (x.col(j).array() - mean_[j]) / scale_[j];
+  }
+  a.col(d).setOnes();
+  Eigen::VectorXd beta = Eigen::VectorXd::Zero(d + 1);
+  Eigen::MatrixXd reg = Eigen::MatrixXd::Identity(d + 1, d + 1) * params.l2;
+  reg(d, d) = 0.0;
+  iterations_ = 0;
+  for (int it = 0; it < params.max_iterations; ++it) {
+    const Eigen::VectorXd eta = a * beta;
+    const Eigen::VectorXd p = (1.0 / (1.0 + (-eta.array()).exp())).matrix();
+    const Eigen::VectorXd wts = (p.array() * (1.0 - p.array())).max(1e-10).matrix();
+    const Eigen::VectorXd grad = a.transpose() * (y - p) - reg * beta;
+    const Eigen::MatrixXd hess = a.transpose() * wts.asDiagonal() * a + reg;
+    const Eigen::VectorXd step = hess.ldlt().solve(grad);
+    beta += step;
+    iterations_ = it + 1;
+    if (step.cwiseAbs().maxCoeff() < params.tolerance) {
+      break;
+    }
+  }
+  w_ = beta.head(d);
+  b_ = beta[d];
+}
+
+double LogisticRegression::decision(const Eigen::VectorXd & x) const
+{
+  if (x.size() != w_.size()) {
+    throw std::invalid_argument("LogisticRegression: expected " + std::to_string(w_.size()) +
+      " features, got " + std::to_string(x.size()));
+  }
+  return ((x - mean_).array() / scale_.array()).matrix().dot(w_) + b_;
+}
+
+double LogisticRegression::probability(const Eigen::VectorXd & x) const
+{
+  return 1.0 / (1.0 + std::exp(-decision(x)));
+}
+
+Eigen::VectorXd combine_features(double score_2d, const Eigen::VectorXd & features_3d)
+{
+  Eigen::VectorXd v(features_3d.size() + 1);
+  v[0] = score_2d;
+  v.tail(features_3d.size()) = features_3d;
+  return v;
+}
+
+}  // namespace mantis::detection

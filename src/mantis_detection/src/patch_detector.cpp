@@ -1,0 +1,567 @@
+#include "mantis_detection/patch_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+namespace mantis::detection
+{
+
+void validate(const PatchDetectorParams & p)
+{
+  auto fail = [](const std::string & what) {
+    throw std::invalid_argument("PatchDetectorParams." + what);
+  };
+  if (p.class_name.empty()) {
+    fail("class_name is empty");
+  }
+  if (p.window.width < 8 || p.window.height < 8) {
+    fail("window must be at least 8x8");
+  }
+  if (p.jitter_copies < 0 || p.negatives_per_image < 1 || p.hard_negative_rounds < 0 ||
+    p.hard_negatives_per_image < 0)
+  {
+    fail("jitter_copies/hard_negative_rounds/hard_negatives_per_image must be >= 0, negatives_per_image >= 1");
+  }
+  if (p.stride < 1) {
+    fail("stride must be >= 1");
+  }
+  if (!(p.max_scale > 0.0) || !(p.min_scale > 0.0) || p.min_scale > p.max_scale || !(p.scale_step > 1.0)) {
+    fail("scales: need 0 < min_scale <= max_scale and scale_step > 1");
+  }
+  if (!(p.nms_iou >= 0.0 && p.nms_iou < 1.0)) {
+    fail("nms_iou must be in [0, 1)");
+  }
+  if (p.max_detections < 1) {
+    fail("max_detections must be >= 1");
+  }
+  const auto & q = p.pruning;
+  if (q.min_valid_fraction < 0.0 || q.min_valid_fraction > 1.0 || q.min_surface_fraction < 0.0 ||
+    q.min_surface_fraction > 1.0 || !(q.surface_band > 0.0) || q.min_width > q.max_width ||
+    q.min_height > q.max_height)
+  {
+    fail("pruning: fractions in [0, 1], surface_band > 0, min <= max sizes");
+  }
+  validate(p.boost);
+  validate(p.dictionary);
+}
+
+namespace
+{
+
+cv::Mat to_gray(const cv::Mat & image)
+{
+  if (image.type() == CV_8UC1) {
+    return image;
+  }
+  if (image.type() == CV_8UC3) {
+    cv::Mat g;
+    cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+    return g;
+  }
+  throw std::invalid_argument("PatchDetector: image must be CV_8UC1 or CV_8UC3");
+}
+
+std::vector<double> pyramid_scales(const PatchDetectorParams & p)
+{
+  std::vector<double> s;
+  for (double v = p.max_scale; v >= p.min_scale * (1.0 - 1e-9); v /= p.scale_step) {
+    s.push_back(v);
+  }
+  return s;
+}
+
+/// Crop of `box` scaled so that its width spans the canonical window, with `pad` pixels of
+/// context on every side (the max filter's radius), as channel images.
+ChannelImages crop_channels(const cv::Mat & gray, const cv::Mat & depth, const Box & box,
+  cv::Size window, int pad, bool use_depth)
+{
+  const double s = window.width / box.w;
+  const double cy = box.y + box.h / 2.0;
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << s, 0.0, pad - box.x * s,
+    0.0, s, pad + window.height / 2.0 - cy * s);
+  const cv::Size cs(window.width + 2 * pad, window.height + 2 * pad);
+  cv::Mat g;
+  cv::warpAffine(gray, g, m, cs, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::Mat d;
+  if (use_depth) {
+    cv::warpAffine(depth, d, m, cs, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  }
+  return compute_channels(g, d);
+}
+
+void check_inputs(const cv::Mat & image, const cv::Mat & depth, bool use_depth)
+{
+  if (image.empty()) {
+    throw std::invalid_argument("PatchDetector: image is empty");
+  }
+  if (use_depth && (depth.type() != CV_32FC1 || depth.size() != image.size())) {
+    throw std::invalid_argument(
+      "PatchDetector: the 3-D variant needs a CV_32FC1 depth image of the image's size");
+  }
+}
+
+/// Feature rows with the columns `keep`.
+FeatureMatrix select_columns(const FeatureMatrix & x, const std::vector<int> & keep)
+{
+  FeatureMatrix out;
+  out.rows = x.rows;
+  out.cols = static_cast<int>(keep.size());
+  out.data.resize(static_cast<std::size_t>(out.rows) * keep.size());
+  for (int i = 0; i < x.rows; ++i) {
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      out.row(i)[k] = x.row(i)[keep[k]];
+    }
+  }
+  return out;
+}
+
+void append_features(FeatureMatrix & x, const ChannelImages & crop, const PatchDictionary & dict)
+{
+  x.cols = static_cast<int>(dict.entries.size());
+  x.data.resize(x.data.size() + dict.entries.size());
+  const auto maps = response_maps(crop, dict);
+  sample_features(maps, dict, {kNeighbourhoodRadius, kNeighbourhoodRadius},
+    x.data.data() + static_cast<std::size_t>(x.rows) * dict.entries.size());
+  ++x.rows;
+}
+
+double max_iou(const Box & b, const std::vector<Box> & objects)
+{
+  double m = 0.0;
+  for (const auto & o : objects) {
+    m = std::max(m, iou(b, o));
+  }
+  return m;
+}
+
+}  // namespace
+
+bool PatchDetector::passes_pruning(const cv::Mat & depth, cv::Rect window, double scale, double fx,
+  double fy) const
+{
+  if (!params_.use_depth || !params_.pruning.enabled) {
+    return true;
+  }
+  const auto & q = params_.pruning;
+  const cv::Rect r = window & cv::Rect(0, 0, depth.cols, depth.rows);
+  if (r.area() <= 0) {
+    return false;
+  }
+  // Every second pixel in each direction is enough for the statistics.
+  std::vector<float> v;
+  v.reserve(static_cast<std::size_t>(r.area() / 4 + 1));
+  int total = 0;
+  for (int y = r.y; y < r.y + r.height; y += 2) {
+    const float * row = depth.ptr<float>(y);
+    for (int x = r.x; x < r.x + r.width; x += 2) {
+      ++total;
+      if (std::isfinite(row[x]) && row[x] > 0.0f) {
+        v.push_back(row[x]);
+      }
+    }
+  }
+  if (v.size() < q.min_valid_fraction * total || v.empty()) {
+    return false;
+  }
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  const double med = v[mid];
+  int near = 0;
+  for (float d : v) {
+    near += std::abs(d - med) <= q.surface_band ? 1 : 0;
+  }
+  if (near < q.min_surface_fraction * total) {
+    return false;
+  }
+  const double width = window.width / scale * med / fx;
+  const double height = window.height / scale * med / fy;
+  return width >= q.min_width && width <= q.max_width && height >= q.min_height &&
+         height <= q.max_height;
+}
+
+PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
+  const PatchDetectorParams & params_in, TrainingReport * report)
+{
+  PatchDetectorParams params = params_in;
+  params.dictionary.channels = params.use_depth ?
+    std::vector<Channel>{Channel::kIntensity, Channel::kGradient, Channel::kDepth} :
+    std::vector<Channel>{Channel::kIntensity, Channel::kGradient};
+  validate(params);
+  if (images.empty()) {
+    throw std::invalid_argument("PatchDetector::train: no training images");
+  }
+  const bool pruning = params.use_depth && params.pruning.enabled;
+  std::vector<cv::Mat> grays;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    check_inputs(images[i].image, images[i].depth, params.use_depth);
+    if (pruning && (!(images[i].fx > 0.0) || !(images[i].fy > 0.0))) {
+      throw std::invalid_argument("PatchDetector::train: training image " + std::to_string(i) +
+        " lacks focal lengths fx, fy (needed for depth pruning)");
+    }
+    grays.push_back(to_gray(images[i].image));
+  }
+  std::mt19937_64 rng(params.seed);
+  auto uni = [&rng](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  const int pad = kNeighbourhoodRadius;
+  const cv::Size win = params.window;
+  PatchDetector det;
+  det.params_ = params;
+  TrainingReport rep;
+
+  // Positive windows (with jitter).
+  std::vector<ChannelImages> pos_crops;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    for (const auto & b : images[i].objects) {
+      if (!(b.w > 0.0) || !(b.h > 0.0)) {
+        throw std::invalid_argument("PatchDetector::train: empty object box in image " + std::to_string(i));
+      }
+      pos_crops.push_back(crop_channels(grays[i], images[i].depth, b, win, pad, params.use_depth));
+      for (int j = 0; j < params.jitter_copies; ++j) {
+        const double s = uni(0.95, 1.05);
+        Box jb{b.x + uni(-0.06, 0.06) * b.w, b.y + uni(-0.06, 0.06) * b.h, b.w * s, b.h * s};
+        pos_crops.push_back(crop_channels(grays[i], images[i].depth, jb, win, pad, params.use_depth));
+      }
+    }
+  }
+  if (pos_crops.empty()) {
+    throw std::invalid_argument("PatchDetector::train: the training images hold no object boxes");
+  }
+  std::vector<ChannelImages> dict_windows;
+  const cv::Rect inner(pad, pad, win.width, win.height);
+  for (const auto & c : pos_crops) {
+    ChannelImages w;
+    w.intensity = c.intensity(inner).clone();
+    w.gradient = c.gradient(inner).clone();
+    if (!c.depth.empty()) {
+      w.depth = c.depth(inner).clone();
+    }
+    dict_windows.push_back(std::move(w));
+  }
+  det.dict_ = build_dictionary(dict_windows, win, params.dictionary);
+  rep.initial_patches = static_cast<int>(det.dict_.entries.size());
+
+  FeatureMatrix x;
+  std::vector<int> y;
+  for (const auto & c : pos_crops) {
+    append_features(x, c, det.dict_);
+    y.push_back(1);
+  }
+  rep.positives = static_cast<int>(pos_crops.size());
+
+  // Random negatives away from the objects (and, for the 3-D variant, among the candidates that
+  // survive pruning: the classifier never sees the others).
+  const auto scales = pyramid_scales(params);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const int w = grays[i].cols;
+    const int h = grays[i].rows;
+    int added = 0;
+    for (int tries = 0; tries < 50 * params.negatives_per_image && added < params.negatives_per_image; ++tries) {
+      const double s = scales[static_cast<std::size_t>(uni(0.0, static_cast<double>(scales.size()) - 1e-9))];
+      const double bw = win.width / s;
+      const double bh = win.height / s;
+      if (bw > w || bh > h) {
+        continue;
+      }
+      const Box b{uni(0.0, w - bw), uni(0.0, h - bh), bw, bh};
+      if (max_iou(b, images[i].objects) > 0.3) {
+        continue;
+      }
+      if (pruning && !det.passes_pruning(images[i].depth,
+          cv::Rect(static_cast<int>(b.x), static_cast<int>(b.y), static_cast<int>(bw), static_cast<int>(bh)),
+          1.0, images[i].fx, images[i].fy))
+      {
+        continue;
+      }
+      append_features(x, crop_channels(grays[i], images[i].depth, b, win, pad, params.use_depth), det.dict_);
+      y.push_back(-1);
+      ++added;
+    }
+    rep.negatives += added;
+  }
+  if (rep.negatives == 0) {
+    throw std::invalid_argument("PatchDetector::train: no negative window could be drawn");
+  }
+
+  auto train_and_trim = [&]() {
+    det.classifier_.train(x, y, params.boost);
+    const auto used = det.classifier_.used_features();
+    std::vector<int> old_to_new(static_cast<std::size_t>(x.cols), -1);
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      old_to_new[static_cast<std::size_t>(used[k])] = static_cast<int>(k);
+    }
+    det.classifier_.remap_features(old_to_new, static_cast<int>(used.size()));
+    det.dict_ = select_entries(det.dict_, used);
+    x = select_columns(x, used);
+  };
+  train_and_trim();
+
+  for (int round = 0; round < params.hard_negative_rounds; ++round) {
+    int added_total = 0;
+    // Mining looks at the top-scoring false positives whatever their score.
+    PatchDetector miner = det;
+    miner.params_.score_threshold = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      const auto dets = miner.detect(images[i].image, images[i].depth, images[i].fx, images[i].fy);
+      int added = 0;
+      for (const auto & d : dets) {  // best first
+        if (added >= params.hard_negatives_per_image) {
+          break;
+        }
+        if (max_iou(d.box, images[i].objects) > 0.3) {
+          continue;
+        }
+        append_features(x, crop_channels(grays[i], images[i].depth, d.box, win, pad, params.use_depth),
+          det.dict_);
+        y.push_back(-1);
+        ++added;
+      }
+      added_total += added;
+    }
+    rep.hard_negatives += added_total;
+    if (added_total == 0) {
+      break;
+    }
+    train_and_trim();
+  }
+  rep.final_patches = static_cast<int>(det.dict_.entries.size());
+  rep.loss = det.classifier_.training_loss();
+  if (report != nullptr) {
+    *report = rep;
+  }
+  return det;
+}
+
+std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
+  double fx, double fy, DetectionStats * stats) const
+{
+  check_inputs(image, depth, params_.use_depth);
+  const bool pruning = params_.use_depth && params_.pruning.enabled;
+  if (pruning && (!(fx > 0.0) || !(fy > 0.0))) {
+    throw std::invalid_argument("PatchDetector::detect: depth pruning needs fx > 0 and fy > 0");
+  }
+  if (dict_.entries.empty()) {
+    throw std::invalid_argument("PatchDetector::detect: detector is not trained");
+  }
+  const cv::Mat gray = to_gray(image);
+  const cv::Size win = params_.window;
+  DetectionStats st;
+  std::vector<Box> boxes;
+  std::vector<double> scores;
+  std::vector<float> f(dict_.entries.size());
+  for (double s : pyramid_scales(params_)) {
+    const cv::Size ls(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s)));
+    if (ls.width < win.width || ls.height < win.height) {
+      break;
+    }
+    const double sx = static_cast<double>(ls.width) / gray.cols;
+    const double sy = static_cast<double>(ls.height) / gray.rows;
+    cv::Mat lg;
+    cv::resize(gray, lg, ls, 0.0, 0.0, cv::INTER_LINEAR);
+    cv::Mat ld;
+    if (params_.use_depth) {
+      cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+    }
+    // Candidate pruning first: response maps are computed only for levels with a candidate.
+    std::vector<cv::Point> candidates;
+    for (int y = 0; y + win.height <= ls.height; y += params_.stride) {
+      for (int x = 0; x + win.width <= ls.width; x += params_.stride) {
+        ++st.windows;
+        if (pruning && !passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)) {
+          ++st.pruned;
+          continue;
+        }
+        candidates.emplace_back(x, y);
+      }
+    }
+    if (candidates.empty()) {
+      continue;
+    }
+    const ChannelImages ch = compute_channels(lg, ld);
+    const auto maps = response_maps(ch, dict_);
+    for (const auto & c : candidates) {
+      sample_features(maps, dict_, c, f.data());
+      const double sc = classifier_.score(f.data());
+      ++st.scored;
+      if (sc > params_.score_threshold) {
+        boxes.push_back(Box{c.x / sx, c.y / sy, win.width / sx, win.height / sy});
+        scores.push_back(sc);
+      }
+    }
+  }
+  const auto kept = non_maximum_suppression(boxes, scores, params_.nms_iou);
+  std::vector<Detection> out;
+  for (std::size_t k : kept) {
+    if (static_cast<int>(out.size()) >= params_.max_detections) {
+      break;
+    }
+    out.push_back(Detection{0, params_.class_name, boxes[k], scores[k]});
+  }
+  if (stats != nullptr) {
+    *stats = st;
+  }
+  return out;
+}
+
+PatchDetector PatchDetector::with_params(const PatchDetector & trained, const PatchDetectorParams & params)
+{
+  validate(params);
+  const auto & t = trained.params_;
+  if (params.class_name != t.class_name || params.window != t.window || params.use_depth != t.use_depth) {
+    throw std::invalid_argument(
+      "PatchDetector::with_params: class_name, window and use_depth must match the trained detector");
+  }
+  PatchDetector d = trained;
+  d.params_ = params;
+  d.params_.dictionary = t.dictionary;
+  d.params_.boost = t.boost;
+  return d;
+}
+
+std::string PatchDetector::to_yaml() const
+{
+  const auto & p = params_;
+  YAML::Emitter o;
+  o.SetFloatPrecision(9);
+  o.SetDoublePrecision(17);
+  o << YAML::BeginMap;
+  o << YAML::Key << "format" << YAML::Value << "mantis_patch_detector/1";
+  o << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  o << YAML::Key << "class_name" << YAML::Value << p.class_name;
+  o << YAML::Key << "window" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.window.width << p.window.height << YAML::EndSeq;
+  o << YAML::Key << "use_depth" << YAML::Value << p.use_depth;
+  o << YAML::Key << "stride" << YAML::Value << p.stride;
+  o << YAML::Key << "max_scale" << YAML::Value << p.max_scale;
+  o << YAML::Key << "min_scale" << YAML::Value << p.min_scale;
+  o << YAML::Key << "scale_step" << YAML::Value << p.scale_step;
+  o << YAML::Key << "nms_iou" << YAML::Value << p.nms_iou;
+  o << YAML::Key << "score_threshold" << YAML::Value << p.score_threshold;
+  o << YAML::Key << "max_detections" << YAML::Value << p.max_detections;
+  o << YAML::Key << "pruning" << YAML::Value << YAML::BeginMap;
+  o << YAML::Key << "enabled" << YAML::Value << p.pruning.enabled;
+  o << YAML::Key << "min_valid_fraction" << YAML::Value << p.pruning.min_valid_fraction;
+  o << YAML::Key << "surface_band" << YAML::Value << p.pruning.surface_band;
+  o << YAML::Key << "min_surface_fraction" << YAML::Value << p.pruning.min_surface_fraction;
+  o << YAML::Key << "min_width" << YAML::Value << p.pruning.min_width;
+  o << YAML::Key << "max_width" << YAML::Value << p.pruning.max_width;
+  o << YAML::Key << "min_height" << YAML::Value << p.pruning.min_height;
+  o << YAML::Key << "max_height" << YAML::Value << p.pruning.max_height;
+  o << YAML::EndMap << YAML::EndMap;
+  o << YAML::Key << "patches" << YAML::Value << YAML::BeginSeq;
+  for (const auto & e : dict_.entries) {
+    o << YAML::BeginMap;
+    o << YAML::Key << "channel" << YAML::Value << static_cast<int>(e.channel);
+    o << YAML::Key << "offset" << YAML::Value << YAML::Flow << YAML::BeginSeq << e.offset.x << e.offset.y << YAML::EndSeq;
+    o << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << e.patch.cols << e.patch.rows << YAML::EndSeq;
+    o << YAML::Key << "values" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int y = 0; y < e.patch.rows; ++y) {
+      for (int x = 0; x < e.patch.cols; ++x) {
+        o << e.patch.at<float>(y, x);
+      }
+    }
+    o << YAML::EndSeq << YAML::EndMap;
+  }
+  o << YAML::EndSeq;
+  o << YAML::Key << "classifier" << YAML::Value << YAML::Load(classifier_.to_yaml());
+  o << YAML::EndMap;
+  return std::string(o.c_str()) + "\n";
+}
+
+PatchDetector PatchDetector::from_yaml(const std::string & text)
+{
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception & e) {
+    throw std::invalid_argument(std::string("patch detector model: not valid YAML: ") + e.what());
+  }
+  auto need = [](const YAML::Node & n, const char * key, const std::string & where) {
+    if (!n[key]) {
+      throw std::invalid_argument("patch detector model: " + where + " lacks '" + key + "'");
+    }
+    return n[key];
+  };
+  if (!root["format"] || root["format"].as<std::string>() != "mantis_patch_detector/1") {
+    throw std::invalid_argument("patch detector model: 'format' must be mantis_patch_detector/1");
+  }
+  PatchDetector d;
+  try {
+    const YAML::Node p = need(root, "params", "model");
+    auto & q = d.params_;
+    q.class_name = need(p, "class_name", "params").as<std::string>();
+    const YAML::Node w = need(p, "window", "params");
+    q.window = cv::Size(w[0].as<int>(), w[1].as<int>());
+    q.use_depth = need(p, "use_depth", "params").as<bool>();
+    q.stride = need(p, "stride", "params").as<int>();
+    q.max_scale = need(p, "max_scale", "params").as<double>();
+    q.min_scale = need(p, "min_scale", "params").as<double>();
+    q.scale_step = need(p, "scale_step", "params").as<double>();
+    q.nms_iou = need(p, "nms_iou", "params").as<double>();
+    q.score_threshold = need(p, "score_threshold", "params").as<double>();
+    q.max_detections = need(p, "max_detections", "params").as<int>();
+    const YAML::Node r = need(p, "pruning", "params");
+    q.pruning.enabled = need(r, "enabled", "pruning").as<bool>();
+    q.pruning.min_valid_fraction = need(r, "min_valid_fraction", "pruning").as<double>();
+    q.pruning.surface_band = need(r, "surface_band", "pruning").as<double>();
+    q.pruning.min_surface_fraction = need(r, "min_surface_fraction", "pruning").as<double>();
+    q.pruning.min_width = need(r, "min_width", "pruning").as<double>();
+    q.pruning.max_width = need(r, "max_width", "pruning").as<double>();
+    q.pruning.min_height = need(r, "min_height", "pruning").as<double>();
+    q.pruning.max_height = need(r, "max_height", "pruning").as<double>();
+    d.dict_.window = q.window;
+    std::size_t i = 0;
+    for (const auto & e : need(root, "patches", "model")) {
+      const std::string where = "patches[" + std::to_string(i++) + "]";
+      PatchEntry pe;
+      const int c = need(e, "channel", where).as<int>();
+      if (c < 0 || c > 2) {
+        throw std::invalid_argument("patch detector model: " + where + ".channel must be 0, 1 or 2");
+      }
+      pe.channel = static_cast<Channel>(c);
+      const YAML::Node off = need(e, "offset", where);
+      pe.offset = cv::Point(off[0].as<int>(), off[1].as<int>());
+      const YAML::Node sz = need(e, "size", where);
+      const int pw = sz[0].as<int>();
+      const int ph = sz[1].as<int>();
+      const YAML::Node v = need(e, "values", where);
+      if (pw < 1 || ph < 1 || v.size() != static_cast<std::size_t>(pw * ph)) {
+        throw std::invalid_argument("patch detector model: " + where + ".values must hold size[0]*size[1] numbers");
+      }
+      pe.patch.create(ph, pw, CV_32F);
+      for (int k = 0; k < pw * ph; ++k) {
+        pe.patch.at<float>(k / pw, k % pw) = v[static_cast<std::size_t>(k)].as<float>();
+      }
+      d.dict_.entries.push_back(pe);
+    }
+    d.classifier_ = BoostedClassifier::from_yaml(YAML::Dump(need(root, "classifier", "model")));
+  } catch (const YAML::Exception & e) {
+    throw std::invalid_argument(std::string("patch detector model: bad value: ") + e.what());
+  }
+  validate(d.params_);
+  if (d.classifier_.num_features() != static_cast<int>(d.dict_.entries.size())) {
+    throw std::invalid_argument("patch detector model: classifier num_features differs from the patch count");
+  }
+  return d;
+}
+
+double PatchDetector::score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const
+{
+  check_inputs(image, depth, params_.use_depth);
+  if (!(box.w > 0.0) || !(box.h > 0.0)) {
+    throw std::invalid_argument("PatchDetector::score_window: empty box");
+  }
+  FeatureMatrix x;
+  append_features(x, crop_channels(to_gray(image), depth, box, params_.window, kNeighbourhoodRadius,
+    params_.use_depth), dict_);
+  return classifier_.score(x.row(0));
+}
+
+}  // namespace mantis::detection

@@ -1,0 +1,189 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/features3d.hpp"
+#include "mantis_detection/patch_detector.hpp"
+#include "mantis_detection/synthetic.hpp"
+
+using namespace mantis::detection;
+
+namespace
+{
+constexpr int kSurfaceVariation = 6;
+constexpr int kOrientation = 7;
+constexpr int kWidth = 10;
+}  // namespace
+
+TEST(Features3d, PlaneHasNoVariationAndKnownOrientationAndSize)
+{
+  // Fronto-parallel wall at 2 m: normal along the optical axis, orthogonal to up (-y).
+  cv::Mat depth(100, 100, CV_32F, cv::Scalar(2.0f));
+  const CameraIntrinsics k{100.0, 100.0, 50.0, 50.0};
+  const Box b{20, 20, 30, 40};
+  const auto f = compute_features3d(depth, b, k);
+  EXPECT_NEAR(f[kSurfaceVariation], 0.0, 1e-6);
+  EXPECT_NEAR(f[kOrientation], 0.0, 1e-6);
+  EXPECT_NEAR(f[kWidth], 30 * 2.0 / 100.0, 1e-9);
+  EXPECT_NEAR(f[11], 40 * 2.0 / 100.0, 1e-9);
+  EXPECT_NEAR(f[12], 1.0, 1e-12);
+  EXPECT_NEAR(f[4], 2.0, 0.1);
+  // A floor plane 1 m below the camera (y = 1 down): height of points at row y is 1 - Y.
+  Plane floor;
+  floor.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  floor.offset = 1.0;
+  const auto g = compute_features3d(depth, b, k, floor, floor);
+  // Rows 20..59 -> Y = (y - 50) * 2 / 100 in [-0.6, 0.18]; height = 1 - Y.
+  EXPECT_NEAR(g[2], 1.0 - 0.18, 1e-6);
+  EXPECT_NEAR(g[3], 1.0 + 0.6, 1e-6);
+  EXPECT_NEAR(g[8], g[2], 1e-12);  // support = floor here
+  EXPECT_NEAR(g[9], 1.0, 1e-12);
+}
+
+TEST(Features3d, MugHasSurfaceVariationPictureHasNot)
+{
+  SyntheticSceneParams p;
+  p.seed = 4;
+  const auto s = render_mug_scene(p);
+  ASSERT_FALSE(s.mugs.empty());
+  ASSERT_FALSE(s.pictures.empty());
+  const CameraIntrinsics k{s.fx, s.fy, s.image.cols / 2.0, s.image.rows / 2.0};
+  const auto fm = compute_features3d(s.depth, s.mugs[0], k);
+  const auto fp = compute_features3d(s.depth, s.pictures[0], k);
+  EXPECT_GT(fm[kSurfaceVariation], 5.0 * fp[kSurfaceVariation]);
+  EXPECT_NEAR(fm[kWidth], p.mug_width, 0.06);
+}
+
+TEST(Features3d, LogisticRegressionSeparatesSyntheticSets)
+{
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = 400;
+  Eigen::MatrixXd x(n, 3);
+  std::vector<int> y(n);
+  for (int i = 0; i < n; ++i) {
+    y[static_cast<std::size_t>(i)] = i % 2;
+    // Separable along feature 1 (margin 1), features 0 and 2 are noise on very different scales.
+    x(i, 0) = 100.0 * g(rng);
+    x(i, 1) = (i % 2 ? 1.0 : -1.0) * (0.5 + std::abs(g(rng)));
+    x(i, 2) = 0.01 * g(rng);
+  }
+  LogisticRegression lr;
+  lr.fit(x, y, LogisticParams{});
+  int ok = 0;
+  for (int i = 0; i < n; ++i) {
+    ok += (lr.probability(x.row(i).transpose()) > 0.5) == (y[static_cast<std::size_t>(i)] == 1) ? 1 : 0;
+  }
+  EXPECT_EQ(ok, n);
+  EXPECT_GT(std::abs(lr.weights()[1]), 5.0 * std::abs(lr.weights()[0]));
+  EXPECT_GT(lr.weights()[1], 0.0);
+  LogisticRegression again;
+  again.fit(x, y, LogisticParams{});
+  EXPECT_EQ(again.weights(), lr.weights());
+  EXPECT_THROW(lr.fit(x, std::vector<int>(n, 2)), std::invalid_argument);
+}
+
+namespace
+{
+struct Candidates
+{
+  std::vector<Detection> dets;   // 2-D detections
+  std::vector<Eigen::VectorXd> f3d;
+  std::vector<int> labels;
+  std::vector<GroundTruth> gt;
+};
+
+Candidates collect(const PatchDetector & det, std::uint64_t first_seed, int n)
+{
+  Candidates c;
+  for (int i = 0; i < n; ++i) {
+    SyntheticSceneParams p;
+    p.seed = first_seed + static_cast<std::uint64_t>(i);
+    p.num_cans = 2;
+    const auto s = render_mug_scene(p);
+    const CameraIntrinsics k{s.fx, s.fy, s.image.cols / 2.0, s.image.rows / 2.0};
+    for (auto d : det.detect(s.image, cv::Mat(), s.fx, s.fy)) {
+      d.image_id = i;
+      double best = 0.0;
+      for (const auto & m : s.mugs) {
+        best = std::max(best, iou(d.box, m));
+      }
+      c.dets.push_back(d);
+      c.f3d.push_back(compute_features3d(s.depth, d.box, k));
+      c.labels.push_back(best > 0.5 ? 1 : 0);
+    }
+    for (const auto & m : s.mugs) {
+      c.gt.push_back(GroundTruth{i, "mug", m, false});
+    }
+  }
+  return c;
+}
+
+ClassEvaluation eval_with_scores(const Candidates & c, const std::vector<double> & scores)
+{
+  std::vector<Detection> d = c.dets;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    d[i].score = scores[i];
+  }
+  return evaluate_class(d, c.gt, "mug");
+}
+}  // namespace
+
+TEST(Features3d, CombinationBeatsEitherPartOnMugsVersusPictures)
+{
+  std::vector<TrainingImage> train;
+  for (int i = 0; i < 20; ++i) {
+    SyntheticSceneParams p;
+    p.seed = 1000 + static_cast<std::uint64_t>(i);
+    const auto s = render_mug_scene(p);
+    train.push_back(TrainingImage{s.image, cv::Mat(), s.fx, s.fy, s.mugs});
+  }
+  PatchDetectorParams dp;
+  dp.use_depth = false;
+  dp.dictionary.num_patches = 40;
+  dp.boost.rounds = 40;
+  dp.seed = 3;
+  // Candidates: the 2-D detector's top windows whatever their score, so that the pictures and the
+  // cans (3-D distractors) are among them.
+  auto all = dp;
+  all.score_threshold = -std::numeric_limits<double>::infinity();
+  all.max_detections = 40;
+  const auto det2d = PatchDetector::with_params(PatchDetector::train(train, dp), all);
+  const Candidates fit = collect(det2d, 3000, 20);
+  const Candidates test = collect(det2d, 7000, 20);
+
+  Eigen::MatrixXd x3(static_cast<Eigen::Index>(fit.dets.size()), kNumFeatures3d);
+  Eigen::MatrixXd xc(static_cast<Eigen::Index>(fit.dets.size()), kNumFeatures3d + 1);
+  for (std::size_t i = 0; i < fit.dets.size(); ++i) {
+    x3.row(static_cast<Eigen::Index>(i)) = fit.f3d[i].transpose();
+    xc.row(static_cast<Eigen::Index>(i)) = combine_features(fit.dets[i].score, fit.f3d[i]).transpose();
+  }
+  LogisticRegression only3d;
+  only3d.fit(x3, fit.labels);
+  LogisticRegression combined;
+  combined.fit(xc, fit.labels);
+
+  std::vector<double> s2;
+  std::vector<double> s3;
+  std::vector<double> sc;
+  for (std::size_t i = 0; i < test.dets.size(); ++i) {
+    s2.push_back(test.dets[i].score);
+    s3.push_back(only3d.decision(test.f3d[i]));
+    sc.push_back(combined.decision(combine_features(test.dets[i].score, test.f3d[i])));
+  }
+  const auto r2 = eval_with_scores(test, s2);
+  const auto r3 = eval_with_scores(test, s3);
+  const auto rc = eval_with_scores(test, sc);
+  std::printf("rescoring 2-D candidates on 20 held-out scenes with mugs, pictures and cans: AP / max F1: 2-D %.3f / %.3f, "
+    "3-D features %.3f / %.3f, combined %.3f / %.3f\n", r2.average_precision, r2.max_f1,
+    r3.average_precision, r3.max_f1, rc.average_precision, rc.max_f1);
+  EXPECT_GT(rc.average_precision, r2.average_precision + 0.1);
+  EXPECT_GT(rc.max_f1, r2.max_f1 + 0.1);
+  EXPECT_GE(rc.average_precision, r3.average_precision);
+  EXPECT_GT(rc.max_f1, r3.max_f1);
+}

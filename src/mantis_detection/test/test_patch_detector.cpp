@@ -1,0 +1,222 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/patch_detector.hpp"
+#include "mantis_detection/synthetic.hpp"
+
+using namespace mantis::detection;
+
+namespace
+{
+std::vector<SyntheticScene> make_scenes(std::uint64_t first_seed, int n)
+{
+  std::vector<SyntheticScene> s;
+  for (int i = 0; i < n; ++i) {
+    SyntheticSceneParams p;
+    p.seed = first_seed + static_cast<std::uint64_t>(i);
+    s.push_back(render_mug_scene(p));
+  }
+  return s;
+}
+
+std::vector<TrainingImage> to_training(const std::vector<SyntheticScene> & scenes)
+{
+  std::vector<TrainingImage> t;
+  for (const auto & s : scenes) {
+    t.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs});
+  }
+  return t;
+}
+
+PatchDetectorParams base_params(bool use_depth)
+{
+  PatchDetectorParams p;
+  p.use_depth = use_depth;
+  p.dictionary.num_patches = 60;
+  p.boost.rounds = 60;
+  p.seed = 3;
+  return p;
+}
+
+ClassEvaluation evaluate_on(const PatchDetector & det, const std::vector<SyntheticScene> & scenes)
+{
+  std::vector<Detection> all;
+  std::vector<GroundTruth> gt;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    auto d = det.detect(scenes[i].image, scenes[i].depth, scenes[i].fx, scenes[i].fy);
+    for (auto & x : d) {
+      x.image_id = static_cast<int>(i);
+      all.push_back(x);
+    }
+    for (const auto & b : scenes[i].mugs) {
+      gt.push_back(GroundTruth{static_cast<int>(i), "mug", b, false});
+    }
+  }
+  return evaluate_class(all, gt, "mug");
+}
+
+class PatchDetectorTest : public ::testing::Test
+{
+protected:
+  static void SetUpTestSuite()
+  {
+    train_ = std::make_unique<std::vector<SyntheticScene>>(make_scenes(1000, 30));
+    test_ = std::make_unique<std::vector<SyntheticScene>>(make_scenes(5000, 20));
+    det2d_ = std::make_unique<PatchDetector>(
+      PatchDetector::train(to_training(*train_), base_params(false), &report2d_));
+    det3d_ = std::make_unique<PatchDetector>(
+      PatchDetector::train(to_training(*train_), base_params(true), &report3d_));
+  }
+  static void TearDownTestSuite()
+  {
+    train_.reset();
+    test_.reset();
+    det2d_.reset();
+    det3d_.reset();
+  }
+  static std::unique_ptr<std::vector<SyntheticScene>> train_;
+  static std::unique_ptr<std::vector<SyntheticScene>> test_;
+  static std::unique_ptr<PatchDetector> det2d_;
+  static std::unique_ptr<PatchDetector> det3d_;
+  static TrainingReport report2d_;
+  static TrainingReport report3d_;
+};
+std::unique_ptr<std::vector<SyntheticScene>> PatchDetectorTest::train_;
+std::unique_ptr<std::vector<SyntheticScene>> PatchDetectorTest::test_;
+std::unique_ptr<PatchDetector> PatchDetectorTest::det2d_;
+std::unique_ptr<PatchDetector> PatchDetectorTest::det3d_;
+TrainingReport PatchDetectorTest::report2d_;
+TrainingReport PatchDetectorTest::report3d_;
+}  // namespace
+
+TEST_F(PatchDetectorTest, TrainingTrimsDictionaryAndMinesHardNegatives)
+{
+  for (const auto * r : {&report2d_, &report3d_}) {
+    EXPECT_EQ(r->positives, 60 * 3);  // 30 scenes x 2 mugs x (1 + 2 jitter copies)
+    EXPECT_GT(r->negatives, 0);
+    EXPECT_GT(r->hard_negatives, 0);
+    EXPECT_EQ(r->initial_patches, 60);
+    EXPECT_LT(r->final_patches, r->initial_patches);
+    EXPECT_GT(r->final_patches, 0);
+  }
+  bool has_depth = false;
+  for (const auto & e : det3d_->dictionary().entries) {
+    has_depth = has_depth || e.channel == Channel::kDepth;
+  }
+  EXPECT_TRUE(has_depth);
+  for (const auto & e : det2d_->dictionary().entries) {
+    EXPECT_NE(e.channel, Channel::kDepth);
+  }
+}
+
+TEST_F(PatchDetectorTest, ThreeDimensionalDetectorRejectsPicturesOfMugs)
+{
+  const auto r2 = evaluate_on(*det2d_, *test_);
+  const auto r3 = evaluate_on(*det3d_, *test_);
+  std::size_t mugs = 0;
+  std::size_t pictures = 0;
+  for (const auto & s : *test_) {
+    mugs += s.mugs.size();
+    pictures += s.pictures.size();
+  }
+  std::printf("held-out synthetic set (%zu scenes, %zu mugs, %zu pictures): "
+    "2-D AP %.3f max F1 %.3f | 3-D AP %.3f max F1 %.3f\n", test_->size(), mugs, pictures,
+    r2.average_precision, r2.max_f1, r3.average_precision, r3.max_f1);
+  RecordProperty("ap_2d", std::to_string(r2.average_precision));
+  RecordProperty("ap_3d", std::to_string(r3.average_precision));
+  EXPECT_GT(r3.average_precision, 0.8);
+  EXPECT_GT(r3.average_precision, r2.average_precision + 0.15);
+  EXPECT_GT(r3.max_f1, r2.max_f1);
+  // The 2-D detector does find the mugs: it fails on the pictures, not on appearance.
+  EXPECT_GT(r2.curve.empty() ? 0.0 : r2.curve.back().recall, 0.8);
+}
+
+TEST_F(PatchDetectorTest, PicturesScoreLowerWithDepth)
+{
+  // Mean score margin between real mugs and pictures: clear with depth, absent without.
+  double m2 = 0.0;
+  double m3 = 0.0;
+  int n = 0;
+  for (const auto & s : *test_) {
+    for (std::size_t k = 0; k < std::min(s.mugs.size(), s.pictures.size()); ++k) {
+      m2 += det2d_->score_window(s.image, s.depth, s.mugs[k]) -
+        det2d_->score_window(s.image, s.depth, s.pictures[k]);
+      m3 += det3d_->score_window(s.image, s.depth, s.mugs[k]) -
+        det3d_->score_window(s.image, s.depth, s.pictures[k]);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_GT(m3 / n, m2 / n + 1.0);
+}
+
+TEST_F(PatchDetectorTest, DepthPruningUsesMetricSize)
+{
+  // A mug box passes; the same pixel box on the wall (2 m) is twice too wide and is pruned.
+  const auto & s = (*test_)[0];
+  ASSERT_FALSE(s.mugs.empty());
+  const Box & b = s.mugs[0];
+  const cv::Rect r(static_cast<int>(b.x), static_cast<int>(b.y), static_cast<int>(b.w), static_cast<int>(b.h));
+  EXPECT_TRUE(det3d_->passes_pruning(s.depth, r, 1.0, s.fx, s.fy));
+  cv::Mat wall(s.depth.size(), CV_32F, cv::Scalar(2.0f));
+  EXPECT_FALSE(det3d_->passes_pruning(wall, r, 1.0, s.fx, s.fy));
+  cv::Mat missing(s.depth.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  EXPECT_FALSE(det3d_->passes_pruning(missing, r, 1.0, s.fx, s.fy));
+  DetectionStats st;
+  det3d_->detect(s.image, s.depth, s.fx, s.fy, &st);
+  EXPECT_GT(st.pruned, st.windows / 2);
+  EXPECT_EQ(st.pruned + st.scored, st.windows);
+  // The vision-only detector prunes nothing.
+  EXPECT_TRUE(det2d_->passes_pruning(wall, r, 1.0, s.fx, s.fy));
+}
+
+TEST_F(PatchDetectorTest, ModelRoundTripsThroughYaml)
+{
+  const auto & s = (*test_)[1];
+  for (const auto * det : {det2d_.get(), det3d_.get()}) {
+    const PatchDetector back = PatchDetector::from_yaml(det->to_yaml());
+    EXPECT_EQ(back.dictionary().entries.size(), det->dictionary().entries.size());
+    const auto a = det->detect(s.image, s.depth, s.fx, s.fy);
+    const auto b = back.detect(s.image, s.depth, s.fx, s.fy);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].score, b[i].score);
+      EXPECT_EQ(a[i].box.x, b[i].box.x);
+    }
+  }
+  EXPECT_THROW(PatchDetector::from_yaml("format: other"), std::invalid_argument);
+}
+
+TEST(PatchDetector, TrainingIsDeterministic)
+{
+  const auto scenes = make_scenes(9000, 6);
+  auto p = base_params(true);
+  p.dictionary.num_patches = 20;
+  p.boost.rounds = 15;
+  const auto a = PatchDetector::train(to_training(scenes), p);
+  const auto b = PatchDetector::train(to_training(scenes), p);
+  const auto da = a.detect(scenes[0].image, scenes[0].depth, scenes[0].fx, scenes[0].fy);
+  const auto db = b.detect(scenes[0].image, scenes[0].depth, scenes[0].fx, scenes[0].fy);
+  ASSERT_EQ(da.size(), db.size());
+  for (std::size_t i = 0; i < da.size(); ++i) {
+    EXPECT_EQ(da[i].score, db[i].score);
+    EXPECT_EQ(da[i].box.x, db[i].box.x);
+  }
+}
+
+TEST(PatchDetector, RejectsBadInput)
+{
+  PatchDetectorParams p;
+  p.stride = 0;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+  EXPECT_THROW(PatchDetector::train({}, PatchDetectorParams{}), std::invalid_argument);
+  const auto scenes = make_scenes(42, 1);
+  auto t = to_training(scenes);
+  t[0].depth = cv::Mat();
+  EXPECT_THROW(PatchDetector::train(t, base_params(true)), std::invalid_argument);
+  PatchDetector untrained;
+  EXPECT_THROW(untrained.detect(scenes[0].image, scenes[0].depth, 1.0, 1.0), std::invalid_argument);
+}

@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mantis_detection/patch_dictionary.hpp"
+
+using namespace mantis::detection;
+
+namespace
+{
+cv::Mat random_image(int w, int h, std::uint64_t seed, float lo, float hi)
+{
+  cv::Mat m(h, w, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::UNIFORM, lo, hi);
+  // Smooth a little so that templates and windows have realistic structure.
+  cv::GaussianBlur(m, m, cv::Size(3, 3), 0.8);
+  return m;
+}
+}  // namespace
+
+TEST(PatchDictionary, IntensityNccMatchesReference)
+{
+  const cv::Mat img = random_image(64, 48, 7, 0.0f, 1.0f);
+  const cv::Mat templ = random_image(64, 48, 8, 0.0f, 1.0f)(cv::Rect(10, 10, 9, 9)).clone();
+  const cv::Mat map = ncc_map(img, templ, Channel::kIntensity);
+  ASSERT_EQ(map.cols, 64 - 9 + 1);
+  ASSERT_EQ(map.rows, 48 - 9 + 1);
+  double max_err = 0.0;
+  for (int y = 0; y < map.rows; y += 3) {
+    for (int x = 0; x < map.cols; x += 3) {
+      const double ref = ncc_reference(img, templ, {x, y}, Channel::kIntensity);
+      max_err = std::max(max_err, std::abs(ref - map.at<float>(y, x)));
+    }
+  }
+  EXPECT_LT(max_err, 1e-4);
+  // A template cut from the image itself correlates perfectly at its own position.
+  const cv::Mat self = img(cv::Rect(20, 15, 7, 7)).clone();
+  EXPECT_NEAR(ncc_map(img, self, Channel::kGradient).at<float>(15, 20), 1.0f, 1e-4);
+}
+
+TEST(PatchDictionary, DepthNccMatchesMedianReference)
+{
+  cv::Mat depth = random_image(50, 40, 11, 1.0f, 1.3f);
+  depth.at<float>(5, 5) = std::numeric_limits<float>::quiet_NaN();
+  const cv::Mat templ = random_image(50, 40, 12, 1.0f, 1.3f)(cv::Rect(3, 3, 7, 7)).clone();
+  const cv::Mat map = ncc_map(depth, templ, Channel::kDepth);
+  double max_err = 0.0;
+  for (int y = 0; y < map.rows; ++y) {
+    for (int x = 0; x < map.cols; ++x) {
+      const double ref = ncc_reference(depth, templ, {x, y}, Channel::kDepth);
+      max_err = std::max(max_err, std::abs(ref - map.at<float>(y, x)));
+    }
+  }
+  // The map's per-position image median is found on 256 quantised levels over the image range.
+  EXPECT_LT(max_err, 0.01);
+  // With the exact per-position median the map equals the reference.
+  const cv::Mat exact = ncc_map(depth, templ, Channel::kDepth, 0.003, DepthMedian::kExact);
+  double exact_err = 0.0;
+  for (int y = 0; y < exact.rows; ++y) {
+    for (int x = 0; x < exact.cols; ++x) {
+      exact_err = std::max(exact_err,
+        std::abs(ncc_reference(depth, templ, {x, y}, Channel::kDepth) - exact.at<float>(y, x)));
+    }
+  }
+  EXPECT_LT(exact_err, 1e-4);
+  std::printf("depth NCC max error vs reference: quantised median %.5f, exact median %.2e\n", max_err, exact_err);
+}
+
+TEST(PatchDictionary, DepthNccKeepsAbsoluteShape)
+{
+  // A 5 cm bump correlates with a 5 cm bump template and not with a flat wall.
+  cv::Mat depth(40, 40, CV_32F, cv::Scalar(2.0f));
+  cv::circle(depth, {20, 20}, 4, cv::Scalar(1.95), -1);
+  const cv::Mat templ = depth(cv::Rect(15, 15, 11, 11)).clone();
+  const cv::Mat map = ncc_map(depth, templ, Channel::kDepth);
+  EXPECT_NEAR(map.at<float>(15, 15), 1.0f, 1e-3);
+  EXPECT_FLOAT_EQ(map.at<float>(0, 0), 0.0f);  // flat window: no correlation
+}
+
+TEST(PatchDictionary, ResponseIsMaxOverNeighbourhood)
+{
+  const cv::Mat img = random_image(60, 60, 3, 0.0f, 1.0f);
+  ChannelImages ch = compute_channels(img, cv::Mat());
+  PatchDictionary dict;
+  dict.window = {24, 24};
+  dict.entries.push_back(PatchEntry{Channel::kIntensity, ch.intensity(cv::Rect(30, 30, 7, 7)).clone(),
+    cv::Point(4, 4)});
+  const auto maps = response_maps(ch, dict);
+  float f = 0.0f;
+  // Window top-left (24, 24) puts the patch at (28, 28); the true position (30, 30) lies within
+  // the 7x7 neighbourhood, so the response is the perfect match.
+  sample_features(maps, dict, {24, 24}, &f);
+  EXPECT_NEAR(f, 1.0f, 1e-4);
+  const cv::Mat raw = ncc_map(ch.intensity, dict.entries[0].patch, Channel::kIntensity);
+  sample_features(maps, dict, {10, 5}, &f);
+  double mx = -1.0;
+  cv::minMaxLoc(raw(cv::Rect(14 - 3, 9 - 3, 7, 7)), nullptr, &mx);
+  EXPECT_FLOAT_EQ(f, static_cast<float>(mx));
+}
+
+TEST(PatchDictionary, BuildIsDeterministicAndRespectsParams)
+{
+  std::vector<ChannelImages> windows;
+  for (int i = 0; i < 5; ++i) {
+    windows.push_back(compute_channels(random_image(24, 24, 100 + i, 0.0f, 1.0f),
+      random_image(24, 24, 200 + i, 1.0f, 1.2f)));
+  }
+  DictionaryParams p;
+  p.num_patches = 30;
+  p.channels = {Channel::kIntensity, Channel::kGradient, Channel::kDepth};
+  p.seed = 5;
+  const auto a = build_dictionary(windows, {24, 24}, p);
+  const auto b = build_dictionary(windows, {24, 24}, p);
+  ASSERT_EQ(a.entries.size(), 30u);
+  int depth_entries = 0;
+  for (std::size_t i = 0; i < a.entries.size(); ++i) {
+    const auto & e = a.entries[i];
+    EXPECT_EQ(e.offset, b.entries[i].offset);
+    EXPECT_EQ(cv::norm(e.patch, b.entries[i].patch, cv::NORM_INF), 0.0);
+    EXPECT_GE(e.patch.cols, p.min_patch_size);
+    EXPECT_LE(e.patch.cols, p.max_patch_size);
+    EXPECT_LE(e.offset.x + e.patch.cols, 24);
+    EXPECT_LE(e.offset.y + e.patch.rows, 24);
+    depth_entries += e.channel == Channel::kDepth ? 1 : 0;
+  }
+  EXPECT_GT(depth_entries, 0);
+  p.num_patches = 0;
+  EXPECT_THROW(build_dictionary(windows, {24, 24}, p), std::invalid_argument);
+}

@@ -1,0 +1,103 @@
+// mantis_sim::SimWorld — the simulated robot in an office world as a component.
+//
+// Ports
+//   publishes
+//     /clock                 rosgraph_msgs/msg/Clock         ClockQoS (best effort, keep_last 1)
+//     /tf                    tf2_msgs/msg/TFMessage          keep_last 100, reliable   odom -> base_link
+//     /tf_static             tf2_msgs/msg/TFMessage          keep_last 1, reliable, transient_local
+//                            base_link -> camera_link -> camera_optical_frame, base_link -> laser_stage
+//                            (nominal laser origin), base_link -> laser_link (2-D LIDAR)
+//     /odom                  nav_msgs/msg/Odometry           keep_last 10, reliable  (wheel odometry)
+//     /scan                  sensor_msgs/msg/LaserScan       SensorDataQoS            frame laser_link
+//     /joint_states          sensor_msgs/msg/JointState      keep_last 10  left/right wheel angles
+//     /camera/image_raw      sensor_msgs/msg/Image           SensorDataQoS (rgb8)  only when camera_rate_hz > 0
+//     /camera/camera_info    sensor_msgs/msg/CameraInfo      SensorDataQoS         only when camera_rate_hz > 0
+//     /scanner/stripe_frames mantis_msgs/msg/StripeFrame     keep_last 64, reliable: per sweep one ambient
+//                            frame (laser_on = false) then frame_count laser frames, published with
+//                            publish(std::unique_ptr) (in-process subscribers get the same object)
+//     /scanner/sweep_info    mantis_msgs/msg/SweepInfo       keep_last 10, reliable: after the last frame
+//   subscribes
+//     /cmd_vel               geometry_msgs/msg/Twist         keep_last 10 (linear.x, angular.z; held until
+//                                                            the next message)
+//   services
+//     ~/teleport             std_srvs/srv/Trigger            places the robot at scan pose
+//                            `teleport_pose` of desk `teleport_desk` (parameters, settable at run time);
+//                            fails (success = false) for a pose that is not free. Odometry restarts at 0
+//                            (the odom frame is re-anchored at the new pose).
+//     ~/sweep                mantis_msgs/srv/Scan            renders a laser sweep at the current camera pose
+//                            (frame_count 0 = sweep_frames) and starts publishing its frames; replies
+//                            at once with sweep_id (success = false while another sweep is running)
+//   parameters
+//     world            string  ""       world YAML (absolute path; "" = the installed office4.yaml)
+//     rate_hz          double  50       simulation steps per simulated second (fixed step 1/rate_hz)
+//     real_time_factor double  1.0      simulated seconds per wall second (timers run at rate_hz * rtf)
+//     seed             int     0        noise seed (odometry slip, LIDAR, scanner frames)
+//     start_x, start_y double  0 [m], start_yaw double 0 [rad]   initial base pose in the map;
+//     use_desk_start   bool    true     start at desk 0's first scan pose instead of start_x/y/yaw
+//     teleport_desk    int     0        desk index for ~/teleport
+//     teleport_pose    int     0        scan-pose index of that desk
+//     sweep_frames     int     600      laser frames per sweep
+//     render_threads   int     2        Embree / sweep threads
+//     camera_rate_hz   double  0        camera image rate in simulated Hz (0 = no camera stream)
+//     lidar_rate_hz    double  10       /scan rate in simulated Hz
+//
+// The simulated clock starts at 0 and advances by exactly 1/rate_hz per step; every stamp is on it.
+// Stripe frames of a sweep are stamped start + index * frame_period (0.01 s) and published at that
+// pace scaled by real_time_factor. The frames carry the encoder angle (stage_angle) and ticks only:
+// the true and nominal laser planes stay inside the simulator.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "mantis_runtime/node.hpp"
+#include "mantis_runtime/node_options.hpp"
+
+namespace mantis_sim
+{
+
+class SimWorld : public mantis::Node
+{
+public:
+  struct Params
+  {
+    std::string world;
+    double rate_hz = 50.0;
+    double real_time_factor = 1.0;
+    int64_t seed = 0;
+    double start_x = 0.0;
+    double start_y = 0.0;
+    double start_yaw = 0.0;
+    bool use_desk_start = true;
+    int64_t teleport_desk = 0;
+    int64_t teleport_pose = 0;
+    int64_t sweep_frames = 600;
+    int64_t render_threads = 2;
+    double camera_rate_hz = 0.0;
+    double lidar_rate_hz = 10.0;
+  };
+
+  explicit SimWorld(const mantis::NodeOptions & options);
+  ~SimWorld() override;
+
+  /// Test hook: addresses of the StripeFrame objects handed to publish() in the last sweep.
+  std::vector<const void *> published_frame_addresses() const;
+  /// True pose of the base in the map (x, y, yaw); evaluation only.
+  std::vector<double> true_pose() const;
+
+private:
+  struct State;
+  static Params declare_params(mantis::Node & node);
+  void step();
+  void publish_frame();
+  Params params_;
+  std::unique_ptr<State> state_;
+};
+
+/// The world file used when the `world` parameter is empty.
+std::string default_world_path();
+
+}  // namespace mantis_sim
