@@ -23,6 +23,7 @@ add_library(mantis_runtime SHARED
   src/executor.cpp
   src/graph.cpp
   src/node.cpp
+  src/tf.cpp
   ${MANTIS_RUNTIME_LEAD_SOURCES})
 add_library(mantis_runtime::mantis_runtime ALIAS mantis_runtime)
 mantis_target_defaults(mantis_runtime)
@@ -74,6 +75,7 @@ if(BUILD_TESTING)
   mantis_add_gtest(test_pubsub test/test_pubsub.cpp LIBS mantis_runtime mantis_runtime_test_support TIMEOUT 120)
   mantis_add_gtest(test_executor test/test_executor.cpp LIBS mantis_runtime mantis_runtime_test_support TIMEOUT 120)
   mantis_add_gtest(test_node test/test_node.cpp LIBS mantis_runtime mantis_runtime_test_support TIMEOUT 120)
+  mantis_add_gtest(test_tf test/test_tf.cpp LIBS mantis_runtime TIMEOUT 60)
   add_executable(mantis_runtime_test_peer test/test_peer.cpp)
   mantis_target_defaults(mantis_runtime_test_peer)
   target_link_libraries(mantis_runtime_test_peer PRIVATE mantis_runtime)
