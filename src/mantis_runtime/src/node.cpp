@@ -144,9 +144,9 @@ void Node::init(const std::string& name_in, const std::string& ns_in) {
   declare_parameter("use_sim_time", ParameterValue(false), sim);
   if (get_parameter("use_sim_time").value.get<bool>()) set_use_sim_time(true);
   if (options_.automatically_declare_parameters_from_overrides()) {
-    std::vector<std::pair<std::string, ParameterValue>> todo(params_->overrides.begin(),
+    std::vector<std::pair<std::string, ParameterValue>> pending(params_->overrides.begin(),
                                                             params_->overrides.end());
-    for (const auto& [k, v] : todo) {
+    for (const auto& [k, v] : pending) {
       if (!has_parameter(k)) declare_parameter(k, v);
     }
   }
@@ -337,8 +337,8 @@ const ParameterValue& Node::declare_parameter(const std::string& name, Parameter
   }
   ParameterDescriptor d = descriptor;
   d.type = type;
-  ParameterValue placeholder;
-  return declare_parameter(name, placeholder, d, false);
+  ParameterValue unset_value;
+  return declare_parameter(name, unset_value, d, false);
 }
 
 void Node::undeclare_parameter(const std::string& name) {
