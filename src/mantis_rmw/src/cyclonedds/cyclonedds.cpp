@@ -26,6 +26,7 @@
 #include <dds/dds.h>
 
 #include "config.hpp"
+#include "mantis_rmw/detail/endpoint_events.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
 #include "opaque_type.hpp"
@@ -192,14 +193,7 @@ std::string userdata_from_dds(const dds_qos_t* qos) {
 // through Cyclone's C frames: report it on stderr with its message.
 template <typename F, typename... Args>
 void invoke_user_callback(const char* what, const F& f, Args&&... args) noexcept {
-  if (!f) {
-    return;
-  }
-  try {
-    f(std::forward<Args>(args)...);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mantis_rmw/cyclonedds: %s callback threw: %s\n", what, e.what());
-  }
+  detail::invoke_user_callback("mantis_rmw/cyclonedds", what, f, std::forward<Args>(args)...);
 }
 
 // ---------------------------------------------------------------- domains
@@ -494,55 +488,10 @@ class ParticipantCore {
 // ------------------------------------------------------------- endpoints
 
 // State and callbacks shared by writers and readers.
-class EndpointBase {
+class EndpointBase : protected detail::EndpointEvents {
  protected:
   EndpointBase(std::shared_ptr<ParticipantCore> core, std::string topic, std::string type, const QosProfile& qos)
-      : core_(std::move(core)), topic_(std::move(topic)), type_(std::move(type)), qos_(qos) {}
-
-  void deliver_matched(uint32_t total, int32_t current, int32_t change) {
-    MatchedStatus st;
-    st.total_count = total;
-    st.current_count = current;
-    st.current_count_change = change;
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    invoke_user_callback("matched", on_matched_, st);
-  }
-
-  void deliver_qos_event(QosEventKind kind, uint32_t total, int32_t change, const char* policy) {
-    QosEvent ev;
-    ev.kind = kind;
-    ev.total_count = total;
-    ev.total_count_change = change;
-    if (policy != nullptr) {
-      ev.policy = policy;
-    }
-    switch (kind) {
-      case QosEventKind::offered_incompatible_qos:
-      case QosEventKind::requested_incompatible_qos: incompatible_.store(total); break;
-      case QosEventKind::sample_lost: sample_lost_.store(total); break;
-      case QosEventKind::offered_deadline_missed:
-      case QosEventKind::requested_deadline_missed: deadline_missed_.store(total); break;
-    }
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    invoke_user_callback("QoS event", on_qos_event_, ev);
-  }
-
-  QosEventCounts counts() const {
-    QosEventCounts c;
-    c.incompatible_qos = incompatible_.load();
-    c.sample_lost = sample_lost_.load();
-    c.deadline_missed = deadline_missed_.load();
-    return c;
-  }
-
-  void set_matched(std::function<void(const MatchedStatus&)> cb) {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    on_matched_ = std::move(cb);
-  }
-  void set_qos_event(std::function<void(const QosEvent&)> cb) {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    on_qos_event_ = std::move(cb);
-  }
+      : detail::EndpointEvents("mantis_rmw/cyclonedds"), core_(std::move(core)), topic_(std::move(topic)), type_(std::move(type)), qos_(qos) {}
 
   std::shared_ptr<ParticipantCore> core_;
   std::string topic_;
@@ -552,12 +501,6 @@ class EndpointBase {
   dds_entity_t topic_entity_ = 0;
   dds_entity_t entity_ = 0;
 
-  std::mutex callback_mutex_;  // held while a user callback runs
-  std::function<void(const MatchedStatus&)> on_matched_;
-  std::function<void(const QosEvent&)> on_qos_event_;
-  std::atomic<uint32_t> incompatible_{0};
-  std::atomic<uint32_t> sample_lost_{0};
-  std::atomic<uint32_t> deadline_missed_{0};
 };
 
 class CycloneWriter final : public Writer, private EndpointBase {

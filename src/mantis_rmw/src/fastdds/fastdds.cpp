@@ -47,6 +47,7 @@
 #include <fastdds/rtps/common/Time_t.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include "mantis_rmw/detail/endpoint_events.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
 #include "opaque_type.hpp"
@@ -215,14 +216,7 @@ QosProfile qos_from_discovery(const EndpointQos& eq) {
 
 template <typename F, typename... Args>
 void invoke_user_callback(const char* what, const F& f, Args&&... args) noexcept {
-  if (!f) {
-    return;
-  }
-  try {
-    f(std::forward<Args>(args)...);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mantis_rmw/fastdds: %s callback threw: %s\n", what, e.what());
-  }
+  detail::invoke_user_callback("mantis_rmw/fastdds", what, f, std::forward<Args>(args)...);
 }
 
 // QoS of the endpoints this process created, by GUID, so graph events about
@@ -561,55 +555,10 @@ class ParticipantCore final : public dds::DomainParticipantListener {
 
 // ------------------------------------------------------------- endpoints
 
-class EndpointBase {
+class EndpointBase : protected detail::EndpointEvents {
  protected:
   EndpointBase(std::shared_ptr<ParticipantCore> core, std::string topic, std::string type, const QosProfile& qos)
-      : core_(std::move(core)), topic_(std::move(topic)), type_(std::move(type)), qos_(qos) {}
-
-  void deliver_matched(std::uint32_t total, std::int32_t current, std::int32_t change) {
-    MatchedStatus st;
-    st.total_count = total;
-    st.current_count = current;
-    st.current_count_change = change;
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    invoke_user_callback("matched", on_matched_, st);
-  }
-
-  void deliver_qos_event(QosEventKind kind, std::uint32_t total, std::int32_t change, const char* policy) {
-    QosEvent ev;
-    ev.kind = kind;
-    ev.total_count = total;
-    ev.total_count_change = change;
-    if (policy != nullptr) {
-      ev.policy = policy;
-    }
-    switch (kind) {
-      case QosEventKind::offered_incompatible_qos:
-      case QosEventKind::requested_incompatible_qos: incompatible_.store(total); break;
-      case QosEventKind::sample_lost: sample_lost_.store(total); break;
-      case QosEventKind::offered_deadline_missed:
-      case QosEventKind::requested_deadline_missed: deadline_missed_.store(total); break;
-    }
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    invoke_user_callback("QoS event", on_qos_event_, ev);
-  }
-
-  QosEventCounts counts() const {
-    QosEventCounts c;
-    c.incompatible_qos = incompatible_.load();
-    c.sample_lost = sample_lost_.load();
-    c.deadline_missed = deadline_missed_.load();
-    return c;
-  }
-
-  void set_matched(std::function<void(const MatchedStatus&)> cb) {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    on_matched_ = std::move(cb);
-  }
-  void set_qos_event(std::function<void(const QosEvent&)> cb) {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    on_qos_event_ = std::move(cb);
-  }
+      : detail::EndpointEvents("mantis_rmw/fastdds"), core_(std::move(core)), topic_(std::move(topic)), type_(std::move(type)), qos_(qos) {}
 
   std::shared_ptr<ParticipantCore> core_;
   std::string topic_;
@@ -618,12 +567,6 @@ class EndpointBase {
   Gid gid_;
   dds::Topic* topic_entity_ = nullptr;
 
-  std::mutex callback_mutex_;
-  std::function<void(const MatchedStatus&)> on_matched_;
-  std::function<void(const QosEvent&)> on_qos_event_;
-  std::atomic<std::uint32_t> incompatible_{0};
-  std::atomic<std::uint32_t> sample_lost_{0};
-  std::atomic<std::uint32_t> deadline_missed_{0};
 };
 
 class FastWriter final : public Writer, private EndpointBase, private dds::DataWriterListener {
@@ -674,8 +617,7 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
   ~FastWriter() override {
     {
       std::lock_guard<std::mutex> lock(callback_mutex_);
-      on_matched_ = nullptr;
-      on_qos_event_ = nullptr;
+      clear_callbacks_locked();
     }
     entity_->set_listener(nullptr);
     core_->publisher()->delete_datawriter(entity_);
@@ -795,8 +737,7 @@ class FastReader final : public Reader, private EndpointBase, private dds::DataR
   ~FastReader() override {
     {
       std::lock_guard<std::mutex> lock(callback_mutex_);
-      on_matched_ = nullptr;
-      on_qos_event_ = nullptr;
+      clear_callbacks_locked();
       on_data_ = nullptr;
     }
     entity_->set_listener(nullptr);
