@@ -59,6 +59,29 @@ void put(std::byte * p, T v)
 constexpr std::size_t kMessageHeader = 1 + 8 + 2 + 4 + 8 + 8;
 constexpr std::size_t kBorrowThreshold = 64 * 1024;
 
+// Schema and Channel records are written twice with the same layout: in the data section when
+// added (so a killed writer leaves them ahead of the chunks) and again in the summary.
+void append_schema_record(detail::RecordBuilder & b, const Schema & sc)
+{
+  auto pos = b.begin_record(opcode::kSchema);
+  b.u16(sc.id);
+  b.str(sc.name);
+  b.str(sc.encoding);
+  b.str(sc.data);   // uint32 length + bytes, same layout as a String
+  b.end_record(pos);
+}
+
+void append_channel_record(detail::RecordBuilder & b, const Channel & c)
+{
+  auto pos = b.begin_record(opcode::kChannel);
+  b.u16(c.id);
+  b.u16(c.schema_id);
+  b.str(c.topic);
+  b.str(c.message_encoding);
+  b.string_map(c.metadata);
+  b.end_record(pos);
+}
+
 }  // namespace
 
 struct McapWriter::Impl
@@ -165,12 +188,7 @@ std::uint16_t McapWriter::add_schema(
   Schema s{id, name, encoding, data};
   std::vector<std::byte> rec;
   detail::RecordBuilder b(&rec);
-  auto pos = b.begin_record(opcode::kSchema);
-  b.u16(s.id);
-  b.str(s.name);
-  b.str(s.encoding);
-  b.str(s.data);   // uint32 length + bytes, same layout as a String
-  b.end_record(pos);
+  append_schema_record(b, s);
   impl_->write_record(rec);
   impl_->schemas.push_back(std::move(s));
   impl_->schema_known.insert(id);
@@ -206,13 +224,7 @@ std::uint16_t McapWriter::add_channel(
   Channel c{id, schema_id, topic, message_encoding, metadata};
   std::vector<std::byte> rec;
   detail::RecordBuilder b(&rec);
-  auto pos = b.begin_record(opcode::kChannel);
-  b.u16(c.id);
-  b.u16(c.schema_id);
-  b.str(c.topic);
-  b.str(c.message_encoding);
-  b.string_map(c.metadata);
-  b.end_record(pos);
+  append_channel_record(b, c);
   impl_->write_record(rec);
   impl_->channels.push_back(std::move(c));
   if (impl_->index_by_channel.size() <= id) {
@@ -457,25 +469,10 @@ void McapWriter::close()
       if (sum.size() > start) {groups.push_back({op, summary_start + start, sum.size() - start});}
     };
   group(opcode::kSchema, [&] {
-      for (const auto & sc : d.schemas) {
-        auto p = s.begin_record(opcode::kSchema);
-        s.u16(sc.id);
-        s.str(sc.name);
-        s.str(sc.encoding);
-        s.str(sc.data);
-        s.end_record(p);
-      }
+      for (const auto & sc : d.schemas) {append_schema_record(s, sc);}
     });
   group(opcode::kChannel, [&] {
-      for (const auto & c : d.channels) {
-        auto p = s.begin_record(opcode::kChannel);
-        s.u16(c.id);
-        s.u16(c.schema_id);
-        s.str(c.topic);
-        s.str(c.message_encoding);
-        s.string_map(c.metadata);
-        s.end_record(p);
-      }
+      for (const auto & c : d.channels) {append_channel_record(s, c);}
     });
   group(opcode::kStatistics, [&] {
       const auto & st = d.stats;
