@@ -153,13 +153,18 @@ ComponentManager::~ComponentManager()
     all.swap(loaded_);
   }
   for (auto & [id, l] : all) {
-    if (l.own_executor) {
-      l.own_executor->cancel();
-      if (l.thread.joinable()) {l.thread.join();}
-      l.own_executor->remove_node(l.instance.node);
-    } else {
-      executor_->remove_node(l.instance.node);
-    }
+    detach(l);
+  }
+}
+
+void ComponentManager::detach(Loaded & l)
+{
+  if (l.own_executor) {
+    l.own_executor->cancel();
+    if (l.thread.joinable()) {l.thread.join();}
+    l.own_executor->remove_node(l.instance.node);
+  } else {
+    executor_->remove_node(l.instance.node);
   }
 }
 
@@ -252,13 +257,7 @@ bool ComponentManager::unload(uint64_t unique_id, std::string & error)
     l = std::move(it->second);
     loaded_.erase(it);
   }
-  if (l.own_executor) {
-    l.own_executor->cancel();
-    if (l.thread.joinable()) {l.thread.join();}
-    l.own_executor->remove_node(l.instance.node);
-  } else {
-    executor_->remove_node(l.instance.node);
-  }
+  detach(l);
   const std::string name = l.instance.node->get_fully_qualified_name();
   l.instance.node.reset();
   l.instance.instance.reset();   // destroys the component: its timers and subscriptions stop

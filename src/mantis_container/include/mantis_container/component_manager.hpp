@@ -79,7 +79,8 @@ private:
     std::thread thread;
   };
 
-  void publish_diagnostics();
+  /// Stops the component's callbacks: removes it from its executor (joining an isolated one).
+  void detach(Loaded & loaded);
 
   std::shared_ptr<Node> node_;
   std::shared_ptr<Executor> executor_;
