@@ -5,6 +5,9 @@
 #   ./launch_scripts/setup.sh            install dependencies + build
 #   MANTIS_SKIP_BUILD=1 ./launch_scripts/setup.sh   dependencies only
 #   MANTIS_BUILD_ARGS="--packages-up-to mantis_fusion" ./launch_scripts/setup.sh
+#   MANTIS_CMAKE_ARGS="-DBUILD_TESTING=OFF" ./launch_scripts/setup.sh   (no tests; run.sh does this)
+# BUILD_TESTING is always passed explicitly (default ON) because CMake caches it: a build
+# without tests followed by one with them must still build the tests.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -61,5 +64,5 @@ echo "[setup] colcon build"
 colcon build --merge-install --symlink-install \
   --event-handlers console_cohesion- console_direct- console_stderr+ \
   ${MANTIS_BUILD_ARGS:-} \
-  --cmake-args -DCMAKE_BUILD_TYPE=Release
+  --cmake-args -DCMAKE_BUILD_TYPE=Release ${MANTIS_CMAKE_ARGS:--DBUILD_TESTING=ON}
 echo "[setup] build done: source $ROOT/install/setup.bash"

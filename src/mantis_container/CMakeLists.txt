@@ -64,7 +64,7 @@ if(BUILD_TESTING)
   file(MAKE_DIRECTORY ${_prefix}/share/mantis_container_test)
   set(_lib $<TARGET_FILE:mantis_container_test_components>)
   file(GENERATE OUTPUT ${_prefix}/share/ament_index/resource_index/mantis_components/mantis_container_test
-    CONTENT "mantis_container_test::Talker;${_lib}\nmantis_container_test::Listener;${_lib}\nmantis_container_test::Throwing;${_lib}\nmantis_container_test::BadCallback;${_lib}\n")
+    CONTENT "mantis_container_test::Talker;${_lib}\nmantis_container_test::Listener;${_lib}\nmantis_container_test::Throwing;${_lib}\nmantis_container_test::BadCallback;${_lib}\nmantis_container_test::Blocker;${_lib}\n")
   mantis_add_gtest(test_component_manager test/test_component_manager.cpp
     LIBS mantis_components mantis_container_test_components TIMEOUT 240)
   target_include_directories(test_component_manager PRIVATE test)
@@ -74,4 +74,10 @@ if(BUILD_TESTING)
   add_test(NAME container_system_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_container_system.sh
     $<TARGET_FILE:mantis_container> $<TARGET_FILE:mantis-component> ${_prefix})
   set_tests_properties(container_system_test PROPERTIES TIMEOUT 180)
+
+  # One launch file, the listener composed or in a second process (one launch argument).
+  add_test(NAME launch_placement_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_launch_placement.sh
+    $<TARGET_FILE:mantis-launch> $<TARGET_FILE:mantis_container> ${_prefix}
+    ${CMAKE_CURRENT_SOURCE_DIR}/test/launch/talk_listen.launch.yaml)
+  set_tests_properties(launch_placement_test PROPERTIES TIMEOUT 120)
 endif()

@@ -420,9 +420,19 @@ private:
         out_.processes.push_back(process(body, scope, false));
       } else if (kind == "node_container") {
         out_.processes.push_back(process(body, scope, true));
+      } else if (kind == "load_composable_node") {
+        check_keys(body, "load_composable_node", {"target", "composable_node"},
+          {"target", "composable_node"});
+        PendingLoad load;
+        load.origin = where(body["target"]);
+        load.target = join_ns(scope.ns, scalar(body["target"], scope, "target"));
+        const YAML::Node nodes = body["composable_node"];
+        if (!nodes.IsSequence()) {fail(nodes, "'composable_node' expects a list");}
+        for (const YAML::Node & c : nodes) {load.components.push_back(component(c, scope));}
+        pending_.push_back(std::move(load));
       } else {
         fail(item, "unknown launch entry '" + kind + "' (expected arg, let, include, group, "
-          "push-ros-namespace, node or node_container)");
+          "push-ros-namespace, node, node_container or load_composable_node)");
       }
     }
   }
@@ -445,6 +455,7 @@ private:
     }
     parse_list(root["launch"], scope, depth);
     if (top) {
+      resolve_pending_loads();
       for (const auto & [name, value] : given) {
         if (!declared_.count(name)) {
           std::string list;
@@ -456,8 +467,44 @@ private:
     }
   }
 
+  // load_composable_node: components for a container of this launch description, wherever
+  // in the file (or its includes) that container is declared.
+  struct PendingLoad
+  {
+    std::string target;   // fully qualified container node name
+    std::string origin;   // FILE:LINE of the target attribute
+    std::vector<ComposableNode> components;
+  };
+
+  static std::string fully_qualified(const ProcessDescription & p)
+  {
+    return (p.namespace_.empty() ? std::string() : p.namespace_) + "/" + p.name;
+  }
+
+  void resolve_pending_loads()
+  {
+    for (PendingLoad & load : pending_) {
+      ProcessDescription * target = nullptr;
+      std::string known;
+      for (ProcessDescription & p : out_.processes) {
+        if (!p.is_container) {continue;}
+        known += (known.empty() ? "" : ", ") + fully_qualified(p);
+        if (fully_qualified(p) == load.target) {target = &p;}
+      }
+      if (target == nullptr) {
+        throw LaunchError(load.origin + ": load_composable_node target '" + load.target +
+                "' is not a node_container of this launch (" +
+                (known.empty() ? "it declares none" : "containers: " + known) +
+                "); to load into a running container use 'mantis component load'");
+      }
+      for (ComposableNode & c : load.components) {target->components.push_back(std::move(c));}
+    }
+    pending_.clear();
+  }
+
   ParseOptions options_;
   LaunchDescription out_;
+  std::vector<PendingLoad> pending_;
   std::string file_;
   std::map<std::string, std::string> given_;
   std::set<std::string> declared_;

@@ -32,16 +32,19 @@ protected:
     ::setenv("ROS_DOMAIN_ID", std::to_string(100 + ::getpid() % 100).c_str(), 1);
     ::setenv("ROS_LOCALHOST_ONLY", "1", 1);
   }
-  void SetUp() override
+  void SetUp() override {start(false);}
+  void start(bool isolated)
   {
     node = std::make_shared<mantis::Node>("test_manager");
     executor = std::make_shared<mantis::SingleThreadedExecutor>();
     executor->add_node(node);
-    manager = std::make_unique<ComponentManager>(node, executor, false);
+    manager = std::make_unique<ComponentManager>(node, executor, isolated);
     spinner = std::thread([this] {executor->spin();});
   }
-  void TearDown() override
+  void TearDown() override {stop();}
+  void stop()
   {
+    mantis_container_test::probe().release = true;   // a Blocker's callback returns
     manager.reset();
     executor->cancel();
     spinner.join();
@@ -163,4 +166,36 @@ TEST_F(ComponentManagerTest, UnloadDestroysTheComponentOverAThousandCycles)
   // here once that is fixed.
   RecordProperty("heap_growth_bytes_per_cycle", std::to_string((static_cast<double>(end) -
     static_cast<double>(start)) / 1000.0));
+}
+
+// A component stuck in a callback starves its neighbours on the container's shared
+// single-threaded executor; with --isolated each component has its own executor and the
+// others keep running.
+TEST_F(ComponentManagerTest, IsolatedExecutorsKeepNeighboursOfAStuckComponentRunning)
+{
+  auto & p = mantis_container_test::probe();
+  for (const bool isolated : {false, true}) {
+    SCOPED_TRACE(isolated ? "isolated" : "shared executor");
+    stop();
+    start(isolated);
+    p.release = false;
+    p.blocked = false;
+    auto talker_req = request("Talker");
+    talker_req.parameters = {mantis::Parameter{"size", mantis::ParameterValue(int64_t{1024})},
+      mantis::Parameter{"period_ms", mantis::ParameterValue(int64_t{10})}};
+    ASSERT_TRUE(manager->load(talker_req).success);
+    ASSERT_TRUE(manager->load(request("Listener")).success);
+    ASSERT_TRUE(manager->load(request("Blocker")).success);
+    ASSERT_TRUE(wait_for([&] {return p.blocked.load();}));
+    const int before = p.received.load();
+    if (isolated) {
+      EXPECT_TRUE(wait_for([&] {return p.received.load() >= before + 5;}))
+        << "the listener stopped while another component was stuck";
+    } else {
+      // The only executor thread is inside the Blocker's callback: nothing else can run.
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      EXPECT_LE(p.received.load(), before + 1);
+    }
+    p.release = true;
+  }
 }

@@ -118,7 +118,7 @@ TEST_F(LaunchParser, RejectsBadFilesWithFileLineAndReason)
     "bad.launch.yaml:3: ");
   EXPECT_EQ(error_of("launch:\n- nodes: {}\n"),
     "bad.launch.yaml:2: unknown launch entry 'nodes' (expected arg, let, include, group, "
-    "push-ros-namespace, node or node_container)");
+    "push-ros-namespace, node, node_container or load_composable_node)");
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: nope}\n").substr(0, 69),
     "bad.launch.yaml:2: executable 'nope' not found in package 'fakepkg' (");
   EXPECT_EQ(error_of("launch:\n- node: {pkg: ghost, exec: talker}\n"),
@@ -140,4 +140,47 @@ TEST_F(LaunchParser, RejectsBadFilesWithFileLineAndReason)
     "bad.launch.yaml:1: a launch file is a mapping with the single key 'launch'");
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, respawn: maybe}\n"),
     "bad.launch.yaml:2: 'respawn' must be true or false, got 'maybe'");
+}
+
+// load_composable_node places components into a container declared anywhere in the description,
+// so moving a component between containers (and so between processes) is a one-line change.
+TEST_F(LaunchParser, LoadComposableNodeTargetsAContainerOfTheDescription)
+{
+  const std::string f = prefix.write("move.launch.yaml", R"(launch:
+- arg: {name: detector_container, default: /perception}
+- node_container:
+    pkg: fakepkg
+    exec: mantis_container
+    name: perception
+    composable_node:
+    - {pkg: fakepkg, plugin: fake::Camera, name: camera}
+- group:
+    children:
+    - push-ros-namespace: {namespace: robot}
+    - node_container: {pkg: fakepkg, exec: mantis_container, name: detection}
+- load_composable_node:
+    target: $(arg detector_container)
+    composable_node:
+    - {pkg: fakepkg, plugin: fake::Detector, name: detector, param: [{name: threshold, value: "0.5"}]}
+)");
+  auto d = mantis::launch::parse_launch_file(f, opts);
+  ASSERT_EQ(d.processes.size(), 2u);
+  ASSERT_EQ(d.processes[0].components.size(), 2u);
+  EXPECT_EQ(d.processes[0].components[1].plugin, "fake::Detector");
+  EXPECT_EQ(d.processes[0].components[1].params.at(0).value, "0.5");
+  EXPECT_TRUE(d.processes[1].components.empty());
+
+  opts.args["detector_container"] = "/robot/detection";
+  d = mantis::launch::parse_launch_file(f, opts);
+  ASSERT_EQ(d.processes[0].components.size(), 1u);
+  ASSERT_EQ(d.processes[1].components.size(), 1u);
+  EXPECT_EQ(d.processes[1].components[0].name, "detector");
+
+  EXPECT_EQ(error_of("launch:\n- node_container: {pkg: fakepkg, exec: mantis_container, name: c}\n"
+    "- load_composable_node:\n    target: /elsewhere\n    composable_node: [{pkg: fakepkg, "
+    "plugin: fake::Camera}]\n"),
+    "bad.launch.yaml:4: load_composable_node target '/elsewhere' is not a node_container of this "
+    "launch (containers: /c); to load into a running container use 'mantis component load'");
+  EXPECT_EQ(error_of("launch:\n- load_composable_node: {target: /c}\n"),
+    "bad.launch.yaml:2: 'load_composable_node' is missing the required attribute 'composable_node'");
 }

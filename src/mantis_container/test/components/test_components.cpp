@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include "mantis_container/component.hpp"
 
@@ -38,9 +39,19 @@ Listener::Listener(const mantis::NodeOptions & options)
 {
   ++probe().live_listeners;
   sub_ = create_subscription<sensor_msgs::msg::Image>("image", mantis::QoS(1),
-      [](std::shared_ptr<const sensor_msgs::msg::Image> img) {
+      [this](std::shared_ptr<const sensor_msgs::msg::Image> img) {
         probe().last_received = img.get();
-        ++probe().received;
+        const int n = ++probe().received;
+        // The launch tests read these lines: composed with the talker, the image is the object
+        // the talker published; from another process it is a copy decoded from DDS.
+        const bool same = img.get() == probe().last_published.load();
+        const bool intact = img->data.size() == static_cast<std::size_t>(img->width) * img->height &&
+          !img->data.empty() && img->data.front() == 7 && img->data.back() == 7;
+        if (n <= 3) {
+          MANTIS_INFO(get_logger(), "image {}: {} bytes, {}, {}", n, img->data.size(),
+            same ? "same object as published (zero-copy)" : "a copy received over DDS",
+            intact ? "content intact" : "content CORRUPT");
+        }
       });
 }
 
@@ -60,9 +71,22 @@ BadCallback::BadCallback(const mantis::NodeOptions & options)
       });
 }
 
+Blocker::Blocker(const mantis::NodeOptions & options)
+: Node("blocker", options)
+{
+  timer_ = create_wall_timer(std::chrono::milliseconds(10), []() {
+        probe().blocked = true;
+        while (!probe().release.load()) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        probe().blocked = false;
+      });
+}
+
 }  // namespace mantis_container_test
 
 MANTIS_REGISTER_COMPONENT(mantis_container_test::Talker)
 MANTIS_REGISTER_COMPONENT(mantis_container_test::Listener)
 MANTIS_REGISTER_COMPONENT(mantis_container_test::Throwing)
 MANTIS_REGISTER_COMPONENT(mantis_container_test::BadCallback)
+MANTIS_REGISTER_COMPONENT(mantis_container_test::Blocker)

@@ -19,6 +19,8 @@ struct Probe
   std::atomic<const void *> last_received{nullptr};
   std::atomic<int> received{0};
   std::atomic<int> live_listeners{0};
+  std::atomic<bool> blocked{false};   ///< a Blocker is inside its callback
+  std::atomic<bool> release{false};   ///< lets a Blocker's callback return
 };
 Probe & probe();
 
@@ -56,6 +58,17 @@ class BadCallback : public mantis::Node
 {
 public:
   explicit BadCallback(const mantis::NodeOptions & options);
+
+private:
+  std::shared_ptr<mantis::TimerBase> timer_;
+};
+
+/// A timer callback that does not return until probe().release is set, as a component stuck
+/// on a device read would; the isolated container keeps its neighbours running.
+class Blocker : public mantis::Node
+{
+public:
+  explicit Blocker(const mantis::NodeOptions & options);
 
 private:
   std::shared_ptr<mantis::TimerBase> timer_;
