@@ -70,9 +70,16 @@ install(FILES ${MANTIS_WORKSPACE_ROOT}/config/scanner/sim_camera.yaml
 # ---- simulator-backed tool and system test (only when mantis_sim is available) ----------------
 find_package(mantis_sim QUIET)
 if(mantis_sim_FOUND)
+  # Calibration of the simulated scanner from rendered checkerboards (tool and test).
+  add_library(mantis_scanner_sim_checkerboard STATIC tools/sim_checkerboard.cpp)
+  mantis_target_defaults(mantis_scanner_sim_checkerboard)
+  target_include_directories(mantis_scanner_sim_checkerboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+  target_link_libraries(mantis_scanner_sim_checkerboard PUBLIC mantis_scanner mantis_sim::mantis_sim
+    PRIVATE opencv_imgcodecs opencv_imgproc)
   add_executable(mantis-scanner-sim-calibrate tools/sim_calibrate.cpp)
   mantis_target_defaults(mantis-scanner-sim-calibrate)
-  target_link_libraries(mantis-scanner-sim-calibrate PRIVATE mantis_scanner mantis_sim::mantis_sim CLI11::CLI11)
+  target_link_libraries(mantis-scanner-sim-calibrate PRIVATE mantis_scanner mantis_scanner_sim_checkerboard
+    mantis_sim::mantis_sim CLI11::CLI11)
   mantis_install_verb(mantis-scanner-sim-calibrate)
 endif()
 
@@ -105,6 +112,10 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     mantis_add_gtest(test_scanner_driver test/test_scanner_driver.cpp
       LIBS mantis_scanner_components mantis_sim::mantis_sim_components TIMEOUT 300)
     target_compile_definitions(test_scanner_driver PRIVATE
+      MANTIS_TEST_CONFIG_DIR="${MANTIS_WORKSPACE_ROOT}/config")
+    mantis_add_gtest(test_sim_checkerboard test/test_sim_checkerboard.cpp
+      LIBS mantis_scanner_sim_checkerboard TIMEOUT 300)
+    target_compile_definitions(test_sim_checkerboard PRIVATE
       MANTIS_TEST_CONFIG_DIR="${MANTIS_WORKSPACE_ROOT}/config")
   endif()
   # The desk-scan launch file parses and resolves its packages and plugins.

@@ -2,8 +2,12 @@
 //
 // mantis-scanner-sim-calibrate: calibration files of the simulated scanner.
 //
-// Camera: the simulator's default CameraIntrinsics (the simulated lens is known exactly).
-// Laser stage: measured, not read from the simulator. Sweeps are rendered at desk scan poses of a
+// --method checkerboard (default): as on the real scanner, from a printed checkerboard rendered
+// at many poses (see sim_checkerboard.hpp): camera intrinsics from board images (or --camera
+// FILE), the laser stage from sweeps over the board.
+//
+// --method depth: Camera: the simulator's default CameraIntrinsics (the simulated lens is known
+// exactly). Laser stage: measured, not read from the simulator. Sweeps are rendered at desk scan poses of a
 // world; in every `--every`-th frame the stripe is extracted (the scanner library's extractor,
 // ambient subtracted) and each stripe pixel is lifted to 3-D with the renderer's ground-truth
 // depth (a scene of known geometry, the role a calibration target plays on a real scanner). A
@@ -29,6 +33,7 @@
 #include "mantis_sim/laser_scanner.hpp"
 #include "mantis_sim/renderer.hpp"
 #include "mantis_sim/world_yaml.hpp"
+#include "sim_checkerboard.hpp"
 
 int main(int argc, char ** argv)
 {
@@ -39,7 +44,19 @@ int main(int argc, char ** argv)
   int desks = 3;
   int every = 10;
   double min_spread = 0.03;
-  app.add_option("--world", world_file, "world YAML")->required()->check(CLI::ExistingFile);
+  std::string method = "checkerboard";
+  std::string camera_in;
+  std::string work_dir = "sim_calibration_images";
+  std::uint64_t seed = 1;
+  app.add_option("--method", method, "checkerboard: rendered calibration board (as on the real "
+    "scanner); depth: desk sweeps with the renderer's depth as the target")
+    ->check(CLI::IsMember({"checkerboard", "depth"}))->capture_default_str();
+  app.add_option("--camera", camera_in, "checkerboard: use these intrinsics (camera_info YAML) "
+    "instead of calibrating the camera")->check(CLI::ExistingFile);
+  app.add_option("--work-dir", work_dir, "checkerboard: folder for the rendered board images")
+    ->capture_default_str();
+  app.add_option("--seed", seed, "checkerboard: board poses and sensor noise")->capture_default_str();
+  app.add_option("--world", world_file, "depth: world YAML")->check(CLI::ExistingFile);
   app.add_option("--camera-out", camera_out, "camera_info YAML to write");
   app.add_option("--laser-out", laser_out, "laser/stage YAML to write");
   app.add_option("--desks", desks, "desks whose first scan pose is used")->check(CLI::PositiveNumber);
@@ -48,6 +65,24 @@ int main(int argc, char ** argv)
     "least rms distance of a frame's stripe points from their principal line, m")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
+    if (method == "checkerboard") {
+      mantis_scanner::sim::CheckerboardCalibrationOptions o;
+      o.work_dir = work_dir;
+      o.seed = seed;
+      if (!camera_in.empty()) {o.camera = mantis_scanner::load_camera_info(camera_in);}
+      o.progress = [](const std::string & m) {std::fprintf(stderr, "%s\n", m.c_str());};
+      const auto cal = mantis_scanner::sim::calibrate_from_checkerboards(o);
+      mantis_scanner::save_camera_info(cal.camera, camera_out);
+      mantis_scanner::save_laser_calibration(cal.stage, laser_out, cal.plane_rms_mm, cal.points);
+      const auto check = mantis_scanner::sim::check_flat_board(cal.camera, cal.stage, 1.2);
+      std::printf("camera fx %.3f fy %.3f cx %.3f cy %.3f (RMS %.3f px); laser %d planes, plane RMS "
+        "%.3f mm, axis RMS %.3f mm\nflat board at 1.2 m: plane RMS %.3f mm, mean |error| %.3f mm\n"
+        "wrote %s and %s\n", cal.camera.fx(), cal.camera.fy(), cal.camera.cx(), cal.camera.cy(),
+        cal.camera_rms_px, cal.planes, cal.plane_rms_mm, cal.axis_rms_mm, check.plane_rms_mm,
+        check.mean_abs_error_mm, camera_out.c_str(), laser_out.c_str());
+      return 0;
+    }
+    if (world_file.empty()) {throw std::invalid_argument("--method depth needs --world");}
     const mantis_sim::World world = mantis_sim::load_world(world_file);
     const mantis_sim::Renderer renderer(world, 2);
     const mantis_sim::CameraIntrinsics K;

@@ -25,7 +25,7 @@ const std::vector<std::pair<std::string, uint8_t>>& class_table()
     {"book", kClassBook},       {"box", kClassBox},
     {"tape_dispenser", kClassTapeDispenser}, {"phone", kClassPhone},
     {"keyboard", kClassKeyboard}, {"monitor", kClassMonitor},
-    {"poster", kClassPoster},
+    {"poster", kClassPoster},     {"checkerboard", kClassCheckerboard},
   };
   return t;
 }
@@ -374,6 +374,31 @@ void build_boxy(const SceneObject& o, MeshBuilder& b)
     const int tex = b.add_texture(picture(pic, o.seed, 256, static_cast<int>(256 * h / w)));
     const uint16_t s = b.add_surface(mat({0.9, 0.9, 0.9}, 0.05), tex);
     b.add_quad({0.0, 0, h / 2}, {0, w / 2, 0}, {0, 0, h / 2}, s);
+  } else if (c == "checkerboard") {
+    const int cols = static_cast<int>(p.get("cols", 8, 2, 40));
+    const int rows = static_cast<int>(p.get("rows", 6, 2, 40));
+    const double square = p.get("square", 0.04, 0.005, 0.5);
+    const double margin = p.get("margin", 1.0, 0.0, 5.0);
+    const bool printed = p.flag("pattern", true);
+    // (cols + 1) x (rows + 1) squares inside a white margin; 32 texels per square.
+    constexpr int kTexels = 32;
+    const int border = static_cast<int>(std::round(margin * kTexels));
+    cv::Mat img((rows + 1) * kTexels + 2 * border, (cols + 1) * kTexels + 2 * border, CV_8UC3,
+      cv::Scalar(235, 235, 235));
+    for (int r = 0; printed && r <= rows; ++r) {
+      for (int q = 0; q <= cols; ++q) {
+        if ((r + q) % 2 == 0) {
+          cv::rectangle(img, cv::Rect(border + q * kTexels, border + r * kTexels, kTexels, kTexels),
+            cv::Scalar(20, 20, 20), cv::FILLED);
+        }
+      }
+    }
+    // A plain board (pattern 0) may be given its size directly.
+    const double w = printed ? (cols + 1 + 2 * margin) * square : p.get("width", (cols + 1 + 2 * margin) * square, 0.01, 4.0);
+    const double h = printed ? (rows + 1 + 2 * margin) * square : p.get("height", (rows + 1 + 2 * margin) * square, 0.01, 4.0);
+    const int tex = b.add_texture(to_texture(img));
+    const uint16_t s = b.add_surface(mat({0.92, 0.92, 0.92}, 0.02), tex);
+    b.add_quad({0.0, 0, h / 2}, {0, w / 2, 0}, {0, 0, h / 2}, s);
   } else {
     throw std::invalid_argument("object '" + o.id + "': unknown class '" + c + "'");
   }
@@ -554,6 +579,12 @@ std::map<std::string, double> sample_object_params(const std::string& c, uint32_
     p["width"] = uni(0.3, 0.7);
     p["height"] = uni(0.4, 0.9);
     p["picture"] = 1 + pick(3);
+  } else if (c == "checkerboard") {
+    p["cols"] = 8;
+    p["rows"] = 6;
+    p["square"] = 0.04;
+    p["margin"] = 1;
+    p["pattern"] = 1;
   } else {
     throw std::invalid_argument("sample_object_params: unknown object class '" + c + "'");
   }

@@ -19,6 +19,10 @@
 //  keyboard:       length, width, height, color_{r,g,b}
 //  monitor:        screen_width, screen_height, stand_height, picture (0 abstract, 1 mug, 2 cup)
 //  poster:         width, height, picture (1 mug, 2 cup, 3 several mugs/cups)
+//  checkerboard:   cols, rows (inner corners), square, margin (white border in squares),
+//                  pattern (1 printed checkerboard, 0 plain white board: then width, height
+//                  give its size); a calibration target,
+//                  printed side towards +x, bottom edge at the origin
 #pragma once
 
 #include <Eigen/Core>
@@ -33,7 +37,7 @@
 namespace mantis_sim
 {
 
-/// Class ids used in class masks. 0 = nothing hit. Object classes 1..13,
+/// Class ids used in class masks. 0 = nothing hit. Object classes 1..14,
 /// structure 20.. (pixels of structure carry instance id 0).
 enum ClassId : uint8_t
 {
@@ -51,6 +55,7 @@ enum ClassId : uint8_t
   kClassKeyboard = 11,
   kClassMonitor = 12,
   kClassPoster = 13,
+  kClassCheckerboard = 14,
   kClassWall = 20,
   kClassFloor = 21,
   kClassCeiling = 22,
