@@ -4,6 +4,8 @@ project(mantis_rmw C CXX)
 find_package(mantis_cmake REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(tinyxml2 REQUIRED)
 option(MANTIS_RMW_BUILD_FASTDDS "Build the Fast DDS 2.9 plugin libmantis_rmw_fastdds.so" ON)
 if(MANTIS_RMW_BUILD_FASTDDS)
   find_package(fastcdr REQUIRED)
@@ -19,13 +21,28 @@ add_library(mantis_rmw SHARED
   src/qos.cpp
   src/gid.cpp
   src/environment.cpp
+  src/security.cpp
   src/loader.cpp)
 add_library(mantis_rmw::mantis_rmw ALIAS mantis_rmw)
 mantis_target_defaults(mantis_rmw)
 target_include_directories(mantis_rmw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(mantis_rmw PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(mantis_rmw PRIVATE ${CMAKE_DL_LIBS} OpenSSL::Crypto)
+
+# ---- DDS Security keystore (SROS2 layout) and the `mantis security` verb ----
+add_library(mantis_rmw_keystore SHARED src/keystore.cpp)
+add_library(mantis_rmw::mantis_rmw_keystore ALIAS mantis_rmw_keystore)
+mantis_target_defaults(mantis_rmw_keystore)
+target_include_directories(mantis_rmw_keystore PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mantis_rmw_keystore PRIVATE OpenSSL::Crypto tinyxml2::tinyxml2)
+add_executable(mantis-security tools/mantis_security.cpp)
+mantis_target_defaults(mantis-security)
+target_link_libraries(mantis-security PRIVATE mantis_rmw_keystore CLI11::CLI11)
+set_target_properties(mantis-security PROPERTIES INSTALL_RPATH "$ORIGIN/../lib")
+mantis_install_verb(mantis-security)
 
 # ---- Cyclone DDS plugin, loaded with dlopen ----
 add_library(mantis_rmw_cyclonedds MODULE
@@ -37,6 +54,17 @@ set_target_properties(mantis_rmw_cyclonedds PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(mantis_rmw_cyclonedds PRIVATE mantis_rmw CycloneDDS::ddsc)
+# Cyclone's DDS Security plugins; Debian keeps them in libddsc0debian/, outside
+# the loader's search path, so the plugin passes their full paths.
+find_library(MANTIS_CYCLONE_SECURITY_AUTH dds_security_auth
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian)
+if(MANTIS_CYCLONE_SECURITY_AUTH)
+  get_filename_component(MANTIS_CYCLONE_SECURITY_DIR ${MANTIS_CYCLONE_SECURITY_AUTH} DIRECTORY)
+else()
+  set(MANTIS_CYCLONE_SECURITY_DIR "")
+  message(WARNING "Cyclone DDS security plugins (libdds_security_auth.so) not found: secured Cyclone participants will fail to start")
+endif()
+target_compile_definitions(mantis_rmw_cyclonedds PRIVATE MANTIS_CYCLONE_SECURITY_DIR="${MANTIS_CYCLONE_SECURITY_DIR}")
 
 # ---- Fast DDS plugin, loaded with dlopen ----
 if(MANTIS_RMW_BUILD_FASTDDS)
@@ -68,7 +96,8 @@ mantis_install_verb(mantis-bench-rmw)
 include(CMakePackageConfigHelpers)
 set_target_properties(mantis_rmw PROPERTIES INSTALL_RPATH "$ORIGIN")
 set_target_properties(mantis_rmw_cyclonedds PROPERTIES INSTALL_RPATH "$ORIGIN")
-install(TARGETS mantis_rmw EXPORT mantis_rmwTargets
+set_target_properties(mantis_rmw_keystore PROPERTIES INSTALL_RPATH "$ORIGIN")
+install(TARGETS mantis_rmw mantis_rmw_keystore EXPORT mantis_rmwTargets
   LIBRARY DESTINATION lib
   ARCHIVE DESTINATION lib
   RUNTIME DESTINATION bin
@@ -90,6 +119,11 @@ if(BUILD_TESTING)
   add_executable(mantis_rmw_test_peer test/test_peer.cpp test/test_support.cpp)
   mantis_target_defaults(mantis_rmw_test_peer)
   target_link_libraries(mantis_rmw_test_peer PRIVATE mantis_rmw)
+
+  add_executable(mantis_rmw_security_peer test/security_peer.cpp)
+  mantis_target_defaults(mantis_rmw_security_peer)
+  target_link_libraries(mantis_rmw_security_peer PRIVATE mantis_rmw)
+  add_dependencies(mantis_rmw_security_peer mantis_rmw_cyclonedds)
 
   set(MANTIS_RMW_TEST_BACKENDS cyclonedds)
   if(MANTIS_RMW_BUILD_FASTDDS)
@@ -124,6 +158,22 @@ if(BUILD_TESTING)
       add_dependencies(${name} mantis_rmw_test_peer mantis_rmw_${backend} mantis_rmw_${peer})
     endforeach()
   endforeach()
+
+  # DDS Security end to end (processes configured by MANTIS_SECURITY_*).
+  mantis_add_gtest(test_security test/test_security.cpp test/test_support.cpp
+    LIBS mantis_rmw mantis_rmw_keystore TIMEOUT 240)
+  target_compile_definitions(test_security PRIVATE
+    MANTIS_RMW_SECURITY_PEER="$<TARGET_FILE:mantis_rmw_security_peer>")
+  add_dependencies(test_security mantis_rmw_security_peer mantis_rmw_cyclonedds)
+  if(MANTIS_RMW_BUILD_FASTDDS)
+    target_compile_definitions(test_security PRIVATE MANTIS_RMW_TEST_FASTDDS)
+    add_dependencies(test_security mantis_rmw_fastdds)
+  endif()
+
+  # Several hosts: two network namespaces joined by veth (root; skipped otherwise).
+  add_test(NAME test_multi_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/multi_host_test.sh
+    $<TARGET_FILE:mantis_rmw_security_peer> ${MANTIS_RMW_TEST_BACKENDS})
+  set_tests_properties(test_multi_host PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
   # Interop with a plain Cyclone DDS application using an idlc-generated type.
   idlc_generate(TARGET mantis_rmw_interop_types FILES test/interop_types.idl)

@@ -10,6 +10,10 @@
   <depend>cyclonedds</depend>
   <depend>fastrtps</depend>
   <depend>fastcdr</depend>
+  <depend>libssl-dev</depend>
+  <depend>tinyxml2</depend>
+  <build_depend>libcli11-dev</build_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>iproute2</test_depend>
   <export><build_type>cmake</build_type></export>
 </package>

@@ -79,7 +79,7 @@ std::vector<std::string> split_commas(const std::string& text) {
 
 // Runs `args` (args[0] is the program) to completion; with `capture`, returns
 // its stdout. Throws naming the command when it cannot start or fails.
-std::string run_child(std::vector<std::string> args, bool capture) {
+std::string run_child(std::vector<std::string> args, bool capture, char** envp = environ) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -92,7 +92,7 @@ std::string run_child(std::vector<std::string> args, bool capture) {
     posix_spawn_file_actions_addclose(&actions, fds[0]);
   }
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), envp);
   posix_spawn_file_actions_destroy(&actions);
   std::string out;
   if (capture) {
@@ -111,6 +111,18 @@ std::string run_child(std::vector<std::string> args, bool capture) {
   }
   while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
   return out;
+}
+
+// This process's environment without DDS Security variables, plus `extra`.
+std::vector<std::string> environment_with(const std::vector<std::string>& extra) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string kv = *e;
+    if (kv.rfind("MANTIS_SECURITY_", 0) == 0 || kv.rfind("ROS_SECURITY_", 0) == 0) continue;
+    env.push_back(kv);
+  }
+  env.insert(env.end(), extra.begin(), extra.end());
+  return env;
 }
 
 int run_echo(const std::string& rmw, std::uint32_t domain, bool localhost_only, const std::string& ping,
@@ -194,6 +206,16 @@ int main(int argc, char** argv) {
                  "in one table or one JSON object with \"runs\")");
   app.add_option("--peer-rmw", peer_rmw, "middleware of the echo peer (default: the measured one), e.g. for a "
                                          "cross-vendor round trip");
+  std::string secure_keystore;
+  std::string secure_enclave = "/mantis_bench";
+  app.add_option("--secure", secure_keystore,
+                 "also measure with DDS Security (Enforce) on this keystore: one plain and one secured run per "
+                 "middleware, same sizes, in one table or JSON object (\"runs\" with \"secure\")")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--secure-enclave", secure_enclave,
+                 "enclave of both processes in the secured run (create it with `mantis security create-enclave "
+                 "KEYSTORE /mantis_bench`)")
+      ->capture_default_str();
   std::string ping, pong;
   auto* echo = app.add_subcommand("echo", "(internal) run as the echo peer");
   echo->add_option("--ping", ping)->required();
@@ -207,6 +229,59 @@ int main(int argc, char** argv) {
     const std::vector<std::string> rmws = rmw_text.empty() ? std::vector<std::string>{} : split_commas(rmw_text);
     for (const auto& r : rmws) {
       if (r.empty()) throw std::invalid_argument("--rmw: empty middleware name in '" + rmw_text + "'");
+    }
+    if (!secure_keystore.empty()) {
+      // Plain, then secured, per middleware; each run is a child process
+      // whose environment carries (or lacks) the MANTIS_SECURITY_* variables.
+      const std::vector<std::string> names = rmws.empty() ? std::vector<std::string>{""} : rmws;
+      std::vector<std::string> outputs;
+      std::uint32_t run = 0;
+      for (const auto& r : names) {
+        for (const bool secure : {false, true}) {
+          std::vector<std::string> args = {"/proc/self/exe", "--sizes", sizes_text, "--iterations",
+                                           std::to_string(iterations), "--warmup", std::to_string(warmup),
+                                           "--domain", std::to_string((domain + run++) % (kMaxDomainId - 1))};
+          if (!r.empty()) {
+            args.push_back("--rmw");
+            args.push_back(r);
+          }
+          if (!peer_rmw.empty()) {
+            args.push_back("--peer-rmw");
+            args.push_back(peer_rmw);
+          }
+          if (!localhost_only) args.push_back("--network");
+          if (json) args.push_back("--json");
+          std::vector<std::string> env = environment_with(
+              secure ? std::vector<std::string>{"MANTIS_SECURITY_ENABLE=true",
+                                                "MANTIS_SECURITY_KEYSTORE=" + secure_keystore,
+                                                "MANTIS_SECURITY_STRATEGY=Enforce",
+                                                "MANTIS_SECURITY_ENCLAVE_OVERRIDE=" + secure_enclave}
+                     : std::vector<std::string>{});
+          std::vector<char*> envp;
+          for (auto& e : env) envp.push_back(e.data());
+          envp.push_back(nullptr);
+          if (!json) {
+            std::printf("== %s%s, %s\n", r.empty() ? "default middleware" : r.c_str(),
+                        peer_rmw.empty() ? "" : (" <-> " + peer_rmw).c_str(),
+                        secure ? ("DDS Security (" + secure_enclave + ")").c_str() : "plain");
+            std::fflush(stdout);
+          }
+          std::string out = run_child(std::move(args), json, envp.data());
+          if (json) {
+            // {"benchmark":...} -> {"secure":true,"benchmark":...}
+            out.insert(1, std::string("\"secure\":") + (secure ? "true" : "false") + ",");
+          } else {
+            std::printf("\n");
+          }
+          outputs.push_back(out);
+        }
+      }
+      if (json) {
+        std::printf("{\"benchmark\":\"rmw_roundtrip_secure_vs_plain\",\"runs\":[");
+        for (std::size_t i = 0; i < outputs.size(); ++i) std::printf("%s%s", i ? "," : "", outputs[i].c_str());
+        std::printf("]}\n");
+      }
+      return 0;
     }
     if (rmws.size() > 1) {
       // A process loads one middleware: run this program once per name.

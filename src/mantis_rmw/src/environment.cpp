@@ -69,3 +69,43 @@ const char* to_string(QosEventKind kind) {
 }
 
 }  // namespace mantis::rmw
+
+#include "mantis_rmw/discovery.hpp"
+
+namespace mantis::rmw {
+
+std::vector<std::string> static_peers_from_environment() {
+  std::string var = "MANTIS_DDS_PEERS";
+  std::string value = getenv_string(var.c_str());
+  if (value.empty()) {
+    var = "ROS_STATIC_PEERS";
+    value = getenv_string(var.c_str());
+  }
+  std::vector<std::string> peers;
+  std::string current;
+  auto flush = [&] {
+    if (!current.empty()) {
+      peers.push_back(current);
+      current.clear();
+    }
+  };
+  for (char c : value) {
+    if (c == ';' || c == ',') {
+      flush();
+    } else if (c == ' ' || c == '\t') {
+      continue;
+    } else if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+               c == ':' || c == '_' || c == '-') {
+      current += c;
+    } else {
+      throw std::invalid_argument(var + "='" + value + "': unexpected character '" + std::string(1, c) +
+                                  "'; expected addresses or host names separated by ';'");
+    }
+  }
+  flush();
+  return peers;
+}
+
+bool multicast_discovery_off_from_environment() { return getenv_string("ROS_AUTOMATIC_DISCOVERY_RANGE") == "OFF"; }
+
+}  // namespace mantis::rmw

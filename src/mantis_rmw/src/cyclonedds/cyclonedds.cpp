@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -29,6 +30,7 @@
 #include "mantis_rmw/detail/endpoint_events.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
+#include "mantis_rmw/security.hpp"
 #include "opaque_type.hpp"
 
 namespace mantis::rmw::cyclone {
@@ -196,6 +198,34 @@ void invoke_user_callback(const char* what, const F& f, Args&&... args) noexcept
   detail::invoke_user_callback("mantis_rmw/cyclonedds", what, f, std::forward<Args>(args)...);
 }
 
+// DDS Security (Cyclone's builtin plugins, loaded by full path: Debian keeps
+// them outside the loader's search path) from an enclave's files.
+void set_security_properties(dds_qos_t* qos, const SecurityFiles& f) {
+  const std::string dir = MANTIS_CYCLONE_SECURITY_DIR;
+  auto lib = [&](const char* name) { return dir.empty() ? std::string(name) : dir + "/lib" + name + ".so"; };
+  auto uri = [](const std::string& path) { return "file:" + path; };
+  const std::pair<std::string, std::string> props[] = {
+      {"dds.sec.auth.library.path", lib("dds_security_auth")},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.crypto.library.path", lib("dds_security_crypto")},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+      {"dds.sec.access.library.path", lib("dds_security_ac")},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.auth.identity_ca", uri(f.identity_ca)},
+      {"dds.sec.auth.identity_certificate", uri(f.certificate)},
+      {"dds.sec.auth.private_key", uri(f.private_key)},
+      {"dds.sec.access.permissions_ca", uri(f.permissions_ca)},
+      {"dds.sec.access.governance", uri(f.governance)},
+      {"dds.sec.access.permissions", uri(f.permissions)},
+  };
+  for (const auto& [name, value] : props) {
+    dds_qset_prop(qos, name.c_str(), value.c_str());
+  }
+}
+
 // ---------------------------------------------------------------- domains
 
 struct DomainHandle {
@@ -250,11 +280,21 @@ class ParticipantCore {
     QosPtr qos(dds_create_qos());
     const std::string user_data = "enclave=" + options.enclave + ";" + options.user_data;
     dds_qset_userdata(qos.get(), user_data.data(), user_data.size());
+    const std::optional<SecurityFiles> security = security_for_participant(options.enclave);
+    if (security) {
+      set_security_properties(qos.get(), *security);
+    }
     participant_ = dds_create_participant(domain_id, qos.get(), nullptr);
     if (participant_ < 0) {
-      throw std::runtime_error("create_participant: dds_create_participant on domain " + std::to_string(domain_id) +
-                               " failed: " + dds_error(participant_));
+      std::string why = "create_participant: dds_create_participant on domain " + std::to_string(domain_id) +
+                        " failed: " + dds_error(participant_);
+      if (security) {
+        why += "; DDS Security was on with enclave '" + security->enclave + "' (" + security->directory +
+               "): Cyclone's security plugins refused it (set CYCLONEDDS_URI with <Tracing> for details)";
+      }
+      throw std::runtime_error(why);
     }
+    secured_ = security.has_value();
     gid_ = entity_gid(participant_);
   }
 
@@ -287,6 +327,7 @@ class ParticipantCore {
   ParticipantCore& operator=(const ParticipantCore&) = delete;
 
   dds_entity_t handle() const { return participant_; }
+  bool secured() const { return secured_; }
   const Gid& gid() const { return gid_; }
   uint32_t domain_id() const { return domain_id_; }
 
@@ -298,7 +339,10 @@ class ParticipantCore {
     if (t < 0) {
       ddsi_sertype_unref(st);
       throw std::runtime_error(std::string(what) + ": cannot create DDS topic '" + topic + "' of type '" + type +
-                               "': " + dds_error(t));
+                               "': " + dds_error(t) +
+                               (t == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
+                                    ? " (DDS Security: the enclave's permissions do not allow using it)"
+                                    : ""));
     }
     return t;
   }
@@ -471,6 +515,7 @@ class ParticipantCore {
   std::shared_ptr<DomainHandle> domain_;
   uint32_t domain_id_;
   dds_entity_t participant_ = 0;
+  bool secured_ = false;
   Gid gid_;
   std::vector<std::unique_ptr<BuiltinArg>> builtin_args_;
 
@@ -523,7 +568,10 @@ class CycloneWriter final : public Writer, private EndpointBase {
     if (entity_ < 0) {
       const dds_return_t rc = entity_;
       dds_delete(topic_entity_);
-      throw std::runtime_error("create_writer: dds_create_writer for topic '" + topic + "' failed: " + dds_error(rc));
+      throw std::runtime_error("create_writer: dds_create_writer for topic '" + topic + "' failed: " + dds_error(rc) +
+                               (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
+                                    ? " (DDS Security: the enclave's permissions do not allow publishing it)"
+                                    : ""));
     }
     gid_ = entity_gid(entity_);
   }
@@ -619,7 +667,10 @@ class CycloneReader final : public Reader, private EndpointBase {
     if (entity_ < 0) {
       const dds_return_t rc = entity_;
       dds_delete(topic_entity_);
-      throw std::runtime_error("create_reader: dds_create_reader for topic '" + topic + "' failed: " + dds_error(rc));
+      throw std::runtime_error("create_reader: dds_create_reader for topic '" + topic + "' failed: " + dds_error(rc) +
+                               (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
+                                    ? " (DDS Security: the enclave's permissions do not allow subscribing to it)"
+                                    : ""));
     }
     gid_ = entity_gid(entity_);
   }

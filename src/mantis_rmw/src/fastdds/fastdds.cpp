@@ -21,6 +21,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -46,10 +47,17 @@
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/Time_t.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
 
 #include "mantis_rmw/detail/endpoint_events.hpp"
+#include "mantis_rmw/discovery.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
+#include "mantis_rmw/security.hpp"
 #include "opaque_type.hpp"
 
 namespace mantis::rmw::fastdds {
@@ -251,6 +259,47 @@ LocalQosRegistry& local_qos() {
   return registry;
 }
 
+// DDS Security with Fast DDS's builtin plugins (PKI-DH, Access-Permissions,
+// AES-GCM-GMAC) from an enclave's files.
+void set_security_properties(dds::DomainParticipantQos& pqos, const SecurityFiles& f) {
+  auto& props = pqos.properties().properties();
+  auto uri = [](const std::string& path) { return "file://" + path; };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.certificate));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(f.private_key));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+// Unicast discovery peers (MANTIS_DDS_PEERS / ROS_STATIC_PEERS): Fast DDS
+// probes each one on the well-known metatraffic ports of participant ids
+// 0..maxInitialPeersRange (raised to 32, as Cyclone's MaxAutoParticipantIndex).
+void add_initial_peers(dds::DomainParticipantQos& pqos, const std::vector<std::string>& peers) {
+  for (const auto& peer : peers) {
+    addrinfo hints{};
+    hints.ai_family = AF_INET;
+    addrinfo* res = nullptr;
+    if (getaddrinfo(peer.c_str(), nullptr, &hints, &res) != 0 || res == nullptr) {
+      throw std::invalid_argument("discovery peer '" + peer + "' (MANTIS_DDS_PEERS/ROS_STATIC_PEERS): cannot resolve it to an IPv4 address");
+    }
+    char text[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, text, sizeof text);
+    freeaddrinfo(res);
+    rtps::Locator_t loc;
+    loc.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(loc, text);
+    pqos.wire_protocol().builtin.initialPeersList.push_back(loc);
+  }
+  if (!peers.empty()) {
+    pqos.wire_protocol().builtin.discovery_config.initial_announcements.count = 5;
+    pqos.wire_protocol().builtin.discovery_config.initial_announcements.period = Duration_t(0, 200'000'000);
+  }
+}
+
 // ------------------------------------------------------------ participant
 
 class ParticipantCore final : public dds::DomainParticipantListener {
@@ -272,16 +321,40 @@ class ParticipantCore final : public dds::DomainParticipantListener {
       // UDP transport replaces the builtin one to get the larger buffers.
       pqos.transport().use_builtin_transports = true;
     }
+    if (!options.localhost_only) {
+      add_initial_peers(pqos, static_peers_from_environment());
+      udp->maxInitialPeersRange = 32;
+      if (multicast_discovery_off_from_environment()) {
+        // Unicast locators only (address any, port 0 = Fast DDS fills in the
+        // well-known port): no multicast discovery listener, and
+        // announcements go to the static peers only.
+        rtps::Locator_t any;
+        any.kind = LOCATOR_KIND_UDPv4;
+        pqos.wire_protocol().builtin.metatrafficMulticastLocatorList.clear();
+        pqos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(any);
+        pqos.wire_protocol().default_unicast_locator_list.push_back(any);
+      }
+    }
     pqos.transport().user_transports.push_back(udp);
     pqos.transport().send_socket_buffer_size = kSocketBufferSize;
     pqos.transport().listen_socket_buffer_size = kSocketBufferSize;
+    const std::optional<SecurityFiles> security = security_for_participant(options.enclave);
+    if (security) {
+      set_security_properties(pqos, *security);
+    }
     participant_ = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, this,
                                                dds::StatusMask::none());
     if (participant_ == nullptr) {
-      throw std::runtime_error("create_participant: Fast DDS could not create a participant on domain " +
-                               std::to_string(domain_id) + " (see Fast DDS log on stderr)");
+      std::string why = "create_participant: Fast DDS could not create a participant on domain " +
+                        std::to_string(domain_id) + " (see Fast DDS log on stderr)";
+      if (security) {
+        why += "; DDS Security was on with enclave '" + security->enclave + "' (" + security->directory +
+               "): Fast DDS's security plugins refused it";
+      }
+      throw std::runtime_error(why);
     }
     gid_ = to_gid(participant_->guid());
+    secured_ = security.has_value();
     // Endpoints are enabled (and so announced) only after their QoS is in
     // the local registry, so graph events about them carry the history.
     dds::PublisherQos pub_qos = participant_->get_default_publisher_qos();
@@ -326,6 +399,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
   ParticipantCore& operator=(const ParticipantCore&) = delete;
 
   dds::DomainParticipant* participant() const { return participant_; }
+  bool secured() const { return secured_; }
   dds::Publisher* publisher() const { return publisher_; }
   dds::Subscriber* subscriber() const { return subscriber_; }
   const Gid& gid() const { return gid_; }
@@ -536,6 +610,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
   std::uint32_t domain_id_;
   std::string user_data_;
   dds::DomainParticipant* participant_ = nullptr;
+  bool secured_ = false;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   Gid gid_;
@@ -598,7 +673,10 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
     if (entity_ == nullptr) {
       core_->release_topic(topic);
       throw std::runtime_error("create_writer: Fast DDS create_datawriter for topic '" + topic +
-                               "' failed (QoS " + to_string(qos) + ")");
+                               "' failed (QoS " + to_string(qos) + ")" +
+                               (core_->secured() ? "; with DDS Security on, the enclave's permissions may not "
+                                                   "allow publishing it"
+                                                 : ""));
     }
     gid_ = to_gid(entity_->guid());
     local_qos().add(gid_, qos_);
@@ -609,7 +687,10 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
       core_->publisher()->delete_datawriter(entity_);
       core_->release_topic(topic);
       throw std::runtime_error("create_writer: Fast DDS could not enable the datawriter for topic '" + topic +
-                               "': " + rc_name(enabled));
+                               "': " + rc_name(enabled) +
+                               (core_->secured() ? " (DDS Security: the enclave's permissions do not allow "
+                                                   "publishing it)"
+                                                 : ""));
     }
     core_->record(ParticipantCore::endpoint_event(EntityKind::writer, gid_, topic_, type_, qos_, options.user_data));
   }
@@ -718,7 +799,10 @@ class FastReader final : public Reader, private EndpointBase, private dds::DataR
     if (entity_ == nullptr) {
       core_->release_topic(topic);
       throw std::runtime_error("create_reader: Fast DDS create_datareader for topic '" + topic +
-                               "' failed (QoS " + to_string(qos) + ")");
+                               "' failed (QoS " + to_string(qos) + ")" +
+                               (core_->secured() ? "; with DDS Security on, the enclave's permissions may not "
+                                                   "allow subscribing to it"
+                                                 : ""));
     }
     gid_ = to_gid(entity_->guid());
     local_qos().add(gid_, qos_);
@@ -729,7 +813,10 @@ class FastReader final : public Reader, private EndpointBase, private dds::DataR
       core_->subscriber()->delete_datareader(entity_);
       core_->release_topic(topic);
       throw std::runtime_error("create_reader: Fast DDS could not enable the datareader for topic '" + topic +
-                               "': " + rc_name(enabled));
+                               "': " + rc_name(enabled) +
+                               (core_->secured() ? " (DDS Security: the enclave's permissions do not allow "
+                                                   "subscribing to it)"
+                                                 : ""));
     }
     core_->record(ParticipantCore::endpoint_event(EntityKind::reader, gid_, topic_, type_, qos_, options.user_data));
   }
