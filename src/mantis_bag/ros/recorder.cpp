@@ -190,7 +190,9 @@ struct Recorder::Impl
     std::lock_guard<std::mutex> lock(mutex);
     if (!open) {return;}
     const auto bytes = std::as_bytes(std::span<const std::uint8_t>(msg->data));
-    Status st = writer.write(handle, bytes, static_cast<std::uint64_t>(recv),
+    // The received message stays alive in the writer until its bytes are on disk: large
+    // payloads are not copied into the chunk.
+    Status st = writer.write(handle, bytes, msg, static_cast<std::uint64_t>(recv),
         static_cast<std::uint64_t>(sent));
     if (!st) {
       if (write_errors.fetch_add(1) == 0) {

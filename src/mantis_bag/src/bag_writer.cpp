@@ -203,8 +203,16 @@ Status BagWriter::write(
 {
   if (!data) {return {Status::Code::kInvalidArgument, "BagWriter::write: null message buffer"};}
   std::span<const std::byte> bytes(data->data(), data->size());
-  std::shared_ptr<const void> owner = std::move(data);
-  return impl_->write(topic, bytes, &owner, receive_time_ns, send_time_ns);
+  return write(topic, bytes, std::shared_ptr<const void>(std::move(data)), receive_time_ns,
+           send_time_ns);
+}
+
+Status BagWriter::write(
+  TopicHandle topic, std::span<const std::byte> data, std::shared_ptr<const void> owner,
+  std::uint64_t receive_time_ns, std::uint64_t send_time_ns)
+{
+  if (!owner) {return {Status::Code::kInvalidArgument, "BagWriter::write: null buffer owner"};}
+  return impl_->write(topic, data, &owner, receive_time_ns, send_time_ns);
 }
 
 Status BagWriter::Impl::write(

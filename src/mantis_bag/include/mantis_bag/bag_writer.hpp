@@ -89,6 +89,11 @@ public:
   Status write(
     TopicHandle topic, std::shared_ptr<const std::vector<std::byte>> data,
     std::uint64_t receive_time_ns, std::uint64_t send_time_ns);
+  /// Same for bytes inside any object `owner` keeps alive (e.g. a received serialised
+  /// message): the writer holds `owner` instead of copying large payloads.
+  Status write(
+    TopicHandle topic, std::span<const std::byte> data, std::shared_ptr<const void> owner,
+    std::uint64_t receive_time_ns, std::uint64_t send_time_ns);
   /// Same by topic name (one map lookup); kInvalidArgument for an undeclared topic.
   Status write(
     const std::string & topic_name, std::span<const std::byte> data,
