@@ -15,3 +15,4 @@ sim_world:
     render_threads: 2
     camera_rate_hz: 0.0     # 0 = no camera stream
     lidar_rate_hz: 10.0
+    publish_map_tf: true    # map -> odom on /tf from the true pose (the simulator as localiser)

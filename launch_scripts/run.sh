@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Set up, build and run the main job on the embedded simulator.
 #
-# The full desk-survey pipeline (sim -> scanner -> fusion -> detection in one container) is
-# not built yet. Until it is, this runs the most complete working demo and says which.
+# The main job is the desk survey (launch_scripts/demo.sh -> desk_survey.launch.yaml): sim ->
+# scanner -> fusion -> detection -> survey report, all components of one container.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$ROOT/launch_scripts/setup.sh"

@@ -22,6 +22,8 @@
 #include "nav_msgs/msg/odometry.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 #include "std_srvs/srv/trigger.hpp"
+#include "mantis_runtime/tf.hpp"
+#include "vision_msgs/msg/detection2_d_array.hpp"
 
 namespace
 {
@@ -115,6 +117,11 @@ TEST(SimWorld, SweepFramesAndInfoAreStampedOnTheSimClock)
       mantis::QoS(10).reliable(), [&](std::shared_ptr<const mantis_msgs::msg::SweepInfo> m) {info = m;});
   auto clock_sub = probe->create_subscription<rosgraph_msgs::msg::Clock>("/clock", mantis::ClockQoS(),
       [&](std::shared_ptr<const rosgraph_msgs::msg::Clock> m) {clock = m;});
+  std::shared_ptr<const vision_msgs::msg::Detection2DArray> truth;
+  auto truth_sub = probe->create_subscription<vision_msgs::msg::Detection2DArray>("/sim/ground_truth",
+      mantis::QoS(10).reliable(), [&](std::shared_ptr<const vision_msgs::msg::Detection2DArray> m) {truth = m;});
+  mantis::TfBuffer tf_buffer;
+  mantis::TransformListener tf_listener(tf_buffer, *probe);
   auto client = probe->create_client<mantis_msgs::srv::Scan>("/sim_world/sweep");
   mantis::SingleThreadedExecutor ex(ctx);
   ex.add_node(sim);
@@ -146,6 +153,28 @@ TEST(SimWorld, SweepFramesAndInfoAreStampedOnTheSimClock)
   EXPECT_NEAR(info->start_angle, frames[1]->stage_angle, 1e-12);
   EXPECT_NEAR(info->end_angle, frames.back()->stage_angle, 1e-12);
   EXPECT_EQ(info->camera_info.k[0], 525.0);
+
+  // Ground truth of the sweep: stamped like its first frame, boxes inside the image, sim classes.
+  ASSERT_NE(truth, nullptr);
+  EXPECT_EQ(mantis::Time(truth->header.stamp).nanoseconds(), start_ns);
+  EXPECT_EQ(truth->header.frame_id, "camera_optical_frame");
+  ASSERT_FALSE(truth->detections.empty()) << "desk 0's scan pose sees objects in office4";
+  for (const auto & d : truth->detections) {
+    ASSERT_EQ(d.results.size(), 1u);
+    EXPECT_FALSE(d.id.empty());
+    EXPECT_NE(d.results[0].hypothesis.class_id, "unknown");
+    EXPECT_GT(d.results[0].hypothesis.score, 0.0);
+    EXPECT_LE(d.results[0].hypothesis.score, 1.0 + 1e-9);
+    EXPECT_GE(d.bbox.center.position.x - 0.5 * d.bbox.size_x, 0.0);
+    EXPECT_LE(d.bbox.center.position.x + 0.5 * d.bbox.size_x, 640.0);
+    EXPECT_GT(d.results[0].pose.pose.position.z, 0.3) << "objects stand on desks";
+  }
+  // map -> base_link through TF is the true pose (the simulator is the localiser).
+  const std::vector<double> pose = sim->true_pose();
+  ASSERT_TRUE(spin_until(ex, [&] {return tf_buffer.can_transform("map", "base_link");}, 10s));
+  const Eigen::Isometry3d T_map_base = tf_buffer.lookup("map", "base_link");
+  EXPECT_NEAR(T_map_base.translation().x(), pose[0], 1e-6);
+  EXPECT_NEAR(T_map_base.translation().y(), pose[1], 1e-6);
   ex.remove_node(probe);
   ex.remove_node(sim);
 }

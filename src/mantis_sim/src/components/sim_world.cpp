@@ -32,6 +32,8 @@
 #include "sensor_msgs/msg/laser_scan.hpp"
 #include "std_srvs/srv/trigger.hpp"
 #include "tf2_msgs/msg/tf_message.hpp"
+#include "vision_msgs/msg/detection2_d_array.hpp"
+#include "mantis_sim/objects.hpp"
 
 namespace mantis_sim
 {
@@ -155,6 +157,7 @@ struct SimWorld::State
   std::shared_ptr<mantis::Publisher<sensor_msgs::msg::CameraInfo>> info_pub;
   std::shared_ptr<mantis::Publisher<StripeFrame>> frame_pub;
   std::shared_ptr<mantis::Publisher<SweepInfo>> sweep_info_pub;
+  std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection2DArray>> truth_pub;
   std::shared_ptr<mantis::Subscription<geometry_msgs::msg::Twist>> cmd_sub;
   std::shared_ptr<mantis::Service<std_srvs::srv::Trigger>> teleport_srv;
   std::shared_ptr<mantis::Service<mantis_msgs::srv::Scan>> sweep_srv;
@@ -185,6 +188,7 @@ SimWorld::Params SimWorld::declare_params(mantis::Node & node)
   p.render_threads = node.declare_parameter<int64_t>("render_threads", p.render_threads);
   p.camera_rate_hz = node.declare_parameter("camera_rate_hz", p.camera_rate_hz);
   p.lidar_rate_hz = node.declare_parameter("lidar_rate_hz", p.lidar_rate_hz);
+  p.publish_map_tf = node.declare_parameter("publish_map_tf", p.publish_map_tf);
   const std::string who = "SimWorld '" + node.get_name() + "': parameter ";
   if (p.world.empty()) {p.world = default_world_path();}
   if (!std::filesystem::exists(p.world)) {
@@ -247,6 +251,7 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
   }
   s.frame_pub = create_publisher<StripeFrame>("/scanner/stripe_frames", reliable(64));
   s.sweep_info_pub = create_publisher<SweepInfo>("/scanner/sweep_info", reliable(10));
+  s.truth_pub = create_publisher<vision_msgs::msg::Detection2DArray>("/sim/ground_truth", reliable(10));
 
   // Static frames.
   {
@@ -337,6 +342,7 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
           std::lock_guard<std::mutex> lock(st.addresses_mutex);
           st.addresses.clear();
         }
+        publish_ground_truth();
         res.success = true;
         res.sweep_id = st.sweep_id;
         res.processing_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -388,6 +394,11 @@ void SimWorld::step()
   const Eigen::Isometry3d T_odom_base = base_pose_to_isometry(o.pose.x, o.pose.y, o.pose.yaw);
   tf2_msgs::msg::TFMessage tf;
   tf.transforms.push_back(stamped(T_odom_base, "odom", "base_link", stamp));
+  if (params_.publish_map_tf) {
+    const Pose2D & truth = s.base->pose();
+    const Eigen::Isometry3d T_map_base = base_pose_to_isometry(truth.x, truth.y, truth.yaw);
+    tf.transforms.push_back(stamped(T_map_base * T_odom_base.inverse(), "map", "odom", stamp));
+  }
   s.tf_pub->publish(tf);
 
   auto odom = std::make_unique<nav_msgs::msg::Odometry>();
@@ -430,6 +441,37 @@ void SimWorld::step()
     s.image_pub->publish(std::make_unique<sensor_msgs::msg::Image>(to_image(rr.rgb, stamp)));
     s.info_pub->publish(std::make_unique<sensor_msgs::msg::CameraInfo>(to_camera_info(s.intrinsics, stamp)));
   }
+}
+
+void SimWorld::publish_ground_truth()
+{
+  State & s = *state_;
+  auto msg = std::make_unique<vision_msgs::msg::Detection2DArray>();
+  msg->header.stamp = mantis::Time(s.sweep_start_ns).to_msg();
+  msg->header.frame_id = "camera_optical_frame";
+  for (const ObjectBox & b : s.sweep->ambient_render().boxes) {
+    if (b.visible_pixels <= 0 || b.box.area() <= 0) {continue;}
+    vision_msgs::msg::Detection2D d;
+    d.header = msg->header;
+    d.id = b.object_id;
+    d.bbox.center.position.x = b.box.x + 0.5 * b.box.width;
+    d.bbox.center.position.y = b.box.y + 0.5 * b.box.height;
+    d.bbox.size_x = b.box.width;
+    d.bbox.size_y = b.box.height;
+    vision_msgs::msg::ObjectHypothesisWithPose h;
+    h.hypothesis.class_id = class_name(b.class_id);
+    h.hypothesis.score = b.visible_fraction;
+    if (b.instance >= 1 && static_cast<size_t>(b.instance) <= s.world.objects.size()) {
+      const Eigen::Vector3d & p = s.world.objects[static_cast<size_t>(b.instance - 1)].pose.position;
+      h.pose.pose.position.x = p.x();
+      h.pose.pose.position.y = p.y();
+      h.pose.pose.position.z = p.z();
+    }
+    h.pose.pose.orientation.w = 1.0;
+    d.results.push_back(std::move(h));
+    msg->detections.push_back(std::move(d));
+  }
+  s.truth_pub->publish(std::move(msg));
 }
 
 void SimWorld::publish_frame()

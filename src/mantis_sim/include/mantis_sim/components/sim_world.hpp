@@ -3,7 +3,9 @@
 // Ports
 //   publishes
 //     /clock                 rosgraph_msgs/msg/Clock         ClockQoS (best effort, keep_last 1)
-//     /tf                    tf2_msgs/msg/TFMessage          keep_last 100, reliable   odom -> base_link
+//     /tf                    tf2_msgs/msg/TFMessage          keep_last 100, reliable   odom -> base_link, and
+//                            map -> odom when publish_map_tf (the simulator as a perfect localiser:
+//                            map -> base_link is the true pose, whatever the odometry's slip)
 //     /tf_static             tf2_msgs/msg/TFMessage          keep_last 1, reliable, transient_local
 //                            base_link -> camera_link -> camera_optical_frame, base_link -> laser_stage
 //                            (nominal laser origin), base_link -> laser_link (2-D LIDAR)
@@ -16,6 +18,15 @@
 //                            frame (laser_on = false) then frame_count laser frames, published with
 //                            publish(std::unique_ptr) (in-process subscribers get the same object)
 //     /scanner/sweep_info    mantis_msgs/msg/SweepInfo       keep_last 10, reliable: after the last frame
+//     /sim/ground_truth      vision_msgs/msg/Detection2DArray keep_last 10, reliable. EVALUATION ONLY
+//                            (perception must not subscribe): per sweep, when it starts, the visible
+//                            object boxes of the sweep's ambient render. header = the sweep's first
+//                            frame (stamp and camera_optical_frame, so it pairs with /scanner/depth
+//                            and the detections of that scan); per object: bbox (pixels, centre and
+//                            size of the visible pixels' box), id = object id, results[0]:
+//                            hypothesis.class_id = simulator class name (mug, paper_cup, stapler, ...),
+//                            hypothesis.score = visible fraction (1 - occlusion; 0..1), pose.pose
+//                            .position = the object's base centre in the map frame
 //   subscribes
 //     /cmd_vel               geometry_msgs/msg/Twist         keep_last 10 (linear.x, angular.z; held until
 //                                                            the next message)
@@ -40,6 +51,7 @@
 //     render_threads   int     2        Embree / sweep threads
 //     camera_rate_hz   double  0        camera image rate in simulated Hz (0 = no camera stream)
 //     lidar_rate_hz    double  10       /scan rate in simulated Hz
+//     publish_map_tf   bool    true     publish map -> odom on /tf (true pose; no localiser needed)
 //
 // The simulated clock starts at 0 and advances by exactly 1/rate_hz per step; every stamp is on it.
 // Stripe frames of a sweep are stamped start + index * frame_period (0.01 s) and published at that
@@ -78,6 +90,7 @@ public:
     int64_t render_threads = 2;
     double camera_rate_hz = 0.0;
     double lidar_rate_hz = 10.0;
+    bool publish_map_tf = true;
   };
 
   explicit SimWorld(const mantis::NodeOptions & options);
@@ -93,6 +106,7 @@ private:
   static Params declare_params(mantis::Node & node);
   void step();
   void publish_frame();
+  void publish_ground_truth();
   Params params_;
   std::unique_ptr<State> state_;
 };

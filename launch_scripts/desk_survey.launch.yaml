@@ -1,0 +1,69 @@
+# The desk survey (issue 10): one container holding the whole perception pipeline, every stage a
+# component, images and stripe frames handed over zero-copy (use_intra_process_comms).
+#
+#   sim_world (SimWorld) --stripe frames--> scanner_driver (ScannerDriver) --image, depth-->
+#   fusion_node (FusionNode) --depth, planes--> detector_node (DetectorNode) --detections-->
+#   desk_survey (DeskSurvey: teleports the robot to each desk of the office, scans, scores the
+#   detections against the simulator's ground truth, writes report.json, map.png, scans/*.png)
+#   recorder (RecorderNode): stripe frames, camera image/info, tf, detections -> OUTPUT/bag
+#
+#   mantis launch launch_scripts/desk_survey.launch.yaml output_dir:=/tmp/survey office:=office00
+#
+# Exit: desk_survey shuts the container down when the survey is done (shutdown_when_done in
+# config/desk_survey.yaml), so `mantis launch` returns with status 0; Ctrl-C stops it earlier.
+# output_dir must not hold a bag from an earlier run (the recorder refuses to overwrite one).
+launch:
+- arg: {name: output_dir, default: "output/desk_survey", description: "report, figures and bag"}
+- arg: {name: office, default: "", description: "room id to survey ('' = office of the first annotated desk, 'all' = every desk)"}
+- arg: {name: real_time_factor, default: "1.0", description: "simulated seconds per wall second"}
+- arg: {name: world, default: "$(find-pkg-share mantis_sim)/worlds/office4.yaml", description: "world YAML"}
+- arg: {name: poses_per_desk, default: "1", description: "scan poses per desk (0 = all annotated)"}
+- node_container:
+    pkg: mantis_container
+    exec: mantis_container
+    name: desk_survey_container
+    namespace: /
+    composable_node:
+    - pkg: mantis_sim
+      plugin: mantis_sim::SimWorld
+      name: sim_world
+      param:
+      - {from: "$(find-pkg-share mantis_sim)/config/sim_world.yaml"}
+      - {name: world, value: "$(arg world)"}
+      - {name: real_time_factor, value: "$(arg real_time_factor)"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+    - pkg: mantis_scanner
+      plugin: mantis_scanner::ScannerDriver
+      name: scanner_driver
+      param:
+      - {from: "$(find-pkg-share mantis_scanner)/config/scanner_driver.yaml"}
+      - {name: camera_info_file, value: "$(find-pkg-share mantis_scanner)/config/sim_camera.yaml"}
+      - {name: laser_file, value: "$(find-pkg-share mantis_scanner)/config/sim_laser.yaml"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+    - pkg: mantis_fusion
+      plugin: mantis_fusion::FusionNode
+      name: fusion_node
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+    - pkg: mantis_detection
+      plugin: mantis_detection::DetectorNode
+      name: detector_node
+      param:
+      - {from: "$(find-pkg-share mantis_detection)/config/detector.yaml"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+    - pkg: mantis_bag
+      plugin: mantis_bag::RecorderNode
+      name: recorder
+      param:
+      - {from: "$(find-pkg-share mantis_inventory)/config/recorder.yaml"}
+      - {name: uri, value: "$(arg output_dir)/bag"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+    - pkg: mantis_inventory
+      plugin: mantis_inventory::DeskSurvey
+      name: desk_survey
+      param:
+      - {from: "$(find-pkg-share mantis_inventory)/config/desk_survey.yaml"}
+      - {name: world, value: "$(arg world)"}
+      - {name: office, value: "$(arg office)"}
+      - {name: output_dir, value: "$(arg output_dir)"}
+      - {name: poses_per_desk, value: "$(arg poses_per_desk)"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
