@@ -9,8 +9,18 @@
 #
 #   mantis launch launch_scripts/desk_survey.launch.yaml output_dir:=/tmp/survey office:=office00
 #
+# Reproducible runs (the system tests): mrf_iterations:=N fuses with a fixed number of MRF
+# iterations instead of the time budget, so two runs give bit-identical depth; sweep_frames:=150
+# makes sweeps short.
+#
+# Placement: the detector is loaded with load_composable_node into $(arg detector_container);
+# detector_container:=/detector_container moves it into the second container process (its
+# inputs then travel over DDS), with no other change:
+#   mantis launch launch_scripts/desk_survey.launch.yaml detector_container:=/detector_container
+#
 # Exit: desk_survey shuts the container down when the survey is done (shutdown_when_done in
-# config/desk_survey.yaml), so `mantis launch` returns with status 0; Ctrl-C stops it earlier.
+# config/desk_survey.yaml); the container has on_exit: shutdown, so the second container stops
+# too and `mantis launch` returns with status 0; Ctrl-C stops it earlier.
 # output_dir must not hold a bag from an earlier run (the recorder refuses to overwrite one).
 launch:
 - arg: {name: output_dir, default: "output/desk_survey", description: "report, figures and bag"}
@@ -18,11 +28,19 @@ launch:
 - arg: {name: real_time_factor, default: "1.0", description: "simulated seconds per wall second"}
 - arg: {name: world, default: "$(find-pkg-share mantis_sim)/worlds/office4.yaml", description: "world YAML"}
 - arg: {name: poses_per_desk, default: "1", description: "scan poses per desk (0 = all annotated)"}
+- arg: {name: sweep_frames, default: "600", description: "laser frames per sweep"}
+- arg: {name: mrf_iterations, default: "0", description: "full-scale CG iterations of the fusion MRF (0 = its time budget)"}
+- arg: {name: models_dir, default: "", description: "detector model set ('' = the installed one)"}
+- arg: {name: scan_timeout_s, default: "180.0", description: "wall seconds a scan may take before a retry"}
+- arg: {name: scan_retries, default: "1", description: "retries of a scan whose results do not all arrive"}
+- arg: {name: shutdown_when_done, default: "true", description: "stop the containers when the survey is done"}
+- arg: {name: detector_container, default: "/desk_survey_container", description: "container of the detector: /desk_survey_container (composed, zero-copy) or /detector_container (a second process)"}
 - node_container:
     pkg: mantis_container
     exec: mantis_container
     name: desk_survey_container
     namespace: /
+    on_exit: shutdown
     composable_node:
     - pkg: mantis_sim
       plugin: mantis_sim::SimWorld
@@ -30,6 +48,7 @@ launch:
       param:
       - {from: "$(find-pkg-share mantis_sim)/config/sim_world.yaml"}
       - {name: world, value: "$(arg world)"}
+      - {name: sweep_frames, value: "$(arg sweep_frames)"}
       - {name: real_time_factor, value: "$(arg real_time_factor)"}
       extra_arg: [{name: use_intra_process_comms, value: "true"}]
     - pkg: mantis_scanner
@@ -43,12 +62,8 @@ launch:
     - pkg: mantis_fusion
       plugin: mantis_fusion::FusionNode
       name: fusion_node
-      extra_arg: [{name: use_intra_process_comms, value: "true"}]
-    - pkg: mantis_detection
-      plugin: mantis_detection::DetectorNode
-      name: detector_node
       param:
-      - {from: "$(find-pkg-share mantis_detection)/config/detector.yaml"}
+      - {name: mrf.max_cg_iterations, value: "$(arg mrf_iterations)"}
       extra_arg: [{name: use_intra_process_comms, value: "true"}]
     - pkg: mantis_bag
       plugin: mantis_bag::RecorderNode
@@ -66,4 +81,18 @@ launch:
       - {name: office, value: "$(arg office)"}
       - {name: output_dir, value: "$(arg output_dir)"}
       - {name: poses_per_desk, value: "$(arg poses_per_desk)"}
+      - {name: scan_timeout_s, value: "$(arg scan_timeout_s)"}
+      - {name: scan_retries, value: "$(arg scan_retries)"}
+      - {name: shutdown_when_done, value: "$(arg shutdown_when_done)"}
+      extra_arg: [{name: use_intra_process_comms, value: "true"}]
+- node_container: {pkg: mantis_container, exec: mantis_container, name: detector_container, namespace: /}
+- load_composable_node:
+    target: $(arg detector_container)
+    composable_node:
+    - pkg: mantis_detection
+      plugin: mantis_detection::DetectorNode
+      name: detector_node
+      param:
+      - {from: "$(find-pkg-share mantis_detection)/config/detector.yaml"}
+      - {name: models_dir, value: "$(arg models_dir)"}
       extra_arg: [{name: use_intra_process_comms, value: "true"}]

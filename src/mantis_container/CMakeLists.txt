@@ -80,4 +80,22 @@ if(BUILD_TESTING)
     $<TARGET_FILE:mantis-launch> $<TARGET_FILE:mantis_container> ${_prefix}
     ${CMAKE_CURRENT_SOURCE_DIR}/test/launch/talk_listen.launch.yaml)
   set_tests_properties(launch_placement_test PROPERTIES TIMEOUT 120)
+
+  # The same component tests on Fast DDS (when mantis_rmw has that plugin):
+  # <test>_fastdds with MANTIS_RMW_IMPLEMENTATION=fastdds (the processes the
+  # scripts start inherit it).
+  if("fastdds" IN_LIST mantis_rmw_IMPLEMENTATIONS)
+    add_test(NAME test_component_manager_fastdds COMMAND test_component_manager)
+    add_test(NAME container_system_test_fastdds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_container_system.sh
+      $<TARGET_FILE:mantis_container> $<TARGET_FILE:mantis-component> ${_prefix})
+    add_test(NAME launch_placement_test_fastdds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_launch_placement.sh
+      $<TARGET_FILE:mantis-launch> $<TARGET_FILE:mantis_container> ${_prefix}
+      ${CMAKE_CURRENT_SOURCE_DIR}/test/launch/talk_listen.launch.yaml)
+    set_tests_properties(test_component_manager_fastdds PROPERTIES TIMEOUT 240
+      ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
+    set_tests_properties(container_system_test_fastdds PROPERTIES TIMEOUT 180
+      ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
+    set_tests_properties(launch_placement_test_fastdds PROPERTIES TIMEOUT 120
+      ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
+  endif()
 endif()

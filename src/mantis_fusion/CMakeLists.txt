@@ -47,12 +47,14 @@ mantis_install_verb(mantis-bench-fusion)
 # FusionNode: the runtime component (the library above stays free of the runtime).
 find_package(mantis_container REQUIRED)
 add_library(mantis_fusion_components SHARED src/components/fusion_node.cpp)
+add_library(mantis_fusion::mantis_fusion_components ALIAS mantis_fusion_components)
 mantis_target_defaults(mantis_fusion_components)
 target_link_libraries(mantis_fusion_components PUBLIC mantis_fusion mantis_container::mantis_components
   PRIVATE opencv_imgproc)
 mantis_register_component(TARGET mantis_fusion_components PLUGIN mantis_fusion::FusionNode
   EXECUTABLE fusion_node)
-install(TARGETS mantis_fusion_components LIBRARY DESTINATION lib)
+# Exported too, so that system tests can construct FusionNode directly and use its test hooks.
+install(TARGETS mantis_fusion_components EXPORT mantis_fusionTargets LIBRARY DESTINATION lib)
 
 install(DIRECTORY include/ DESTINATION include)
 install(TARGETS mantis_fusion EXPORT mantis_fusionTargets

@@ -282,7 +282,7 @@ private:
   {
     const std::string entry = container ? "node_container" : "node";
     std::set<std::string> allowed{"pkg", "exec", "name", "namespace", "param", "remap", "respawn",
-      "respawn_delay", "output", "args"};
+      "respawn_delay", "output", "args", "on_exit"};
     if (container) {allowed.insert("composable_node");}
     check_keys(n, entry, allowed, container ? std::set<std::string>{"pkg", "exec", "name"} :
       std::set<std::string>{"pkg", "exec"});
@@ -309,6 +309,13 @@ private:
       if (p.output != "screen" && p.output != "log" && p.output != "both") {
         fail(n["output"], "'output' must be screen, log or both, got '" + p.output + "'");
       }
+    }
+    if (n["on_exit"]) {
+      const std::string action = scalar(n["on_exit"], scope, "on_exit");
+      if (action != "shutdown") {
+        fail(n["on_exit"], "'on_exit' supports only 'shutdown', got '" + action + "'");
+      }
+      p.shutdown_on_exit = true;
     }
     if (n["args"]) {
       std::istringstream ss(scalar(n["args"], scope, "args"));

@@ -259,6 +259,12 @@ int run_launch(const LaunchDescription & description, const SupervisorOptions & 
             << " s" << std::endl;
       } else {
         c.done = true;
+        if (c.desc->shutdown_on_exit && !shutting_down) {
+          log << "[INFO] [launch]: " << c.desc->label() << " exited and has on_exit: shutdown; "
+              << "shutting down" << std::endl;
+          shutting_down = true;
+          shutdown_started = now_s();
+        }
       }
     }
     // Respawns.
@@ -273,13 +279,13 @@ int run_launch(const LaunchDescription & description, const SupervisorOptions & 
       const int stage = waited < options.shutdown_timeout_s ? 1 :
         (waited < 2 * options.shutdown_timeout_s ? 2 : 3);
       if (stage > signals_sent) {
-        const int sig = stage == 1 ? SIGINT : (stage == 2 ? SIGTERM : SIGKILL);
+        const int to_send = stage == 1 ? SIGINT : (stage == 2 ? SIGTERM : SIGKILL);
         for (auto it = children.rbegin(); it != children.rend(); ++it) {
-          if (it->running) {::kill(-it->pid, sig);}
+          if (it->running) {::kill(-it->pid, to_send);}
         }
         if (stage > 1) {
           log << "[WARNING] [launch]: processes still running after " << waited
-              << " s, sending " << (sig == SIGTERM ? "SIGTERM" : "SIGKILL") << std::endl;
+              << " s, sending " << (to_send == SIGTERM ? "SIGTERM" : "SIGKILL") << std::endl;
         }
         signals_sent = stage;
       }

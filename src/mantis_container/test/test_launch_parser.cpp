@@ -111,7 +111,9 @@ TEST_F(LaunchParser, RejectsBadFilesWithFileLineAndReason)
 {
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, colour: red}\n"),
     "bad.launch.yaml:2: unknown attribute 'colour' in 'node' (expected one of: args, exec, name, "
-    "namespace, output, param, pkg, remap, respawn, respawn_delay)");
+    "namespace, on_exit, output, param, pkg, remap, respawn, respawn_delay)");
+  EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, on_exit: restart}\n"),
+    "bad.launch.yaml:2: 'on_exit' supports only 'shutdown', got 'restart'");
   EXPECT_EQ(error_of("launch:\n- node:\n    pkg: fakepkg\n"),
     "bad.launch.yaml:3: 'node' is missing the required attribute 'exec'");
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: [oops\n").substr(0, 19),

@@ -97,6 +97,26 @@ TEST(Supervisor, SigintShutsEverythingDownCleanly)
   EXPECT_NE(log.str().find("shutting down"), std::string::npos);
 }
 
+// A process with on_exit: shutdown ends the launch when it finishes (a mission that is done),
+// and the others are stopped cleanly.
+TEST(Supervisor, OnExitShutdownStopsTheOthers)
+{
+  FakePrefix prefix;
+  prefix.script("server", "trap 'echo bye; exit 0' INT; echo up; while true; do sleep 0.05; done");
+  prefix.script("mission", "sleep 0.3; echo mission done");
+  const auto d = parse(prefix, "launch:\n- node: {pkg: fakepkg, exec: server, name: helper}\n"
+    "- node: {pkg: fakepkg, exec: mission, name: mission, on_exit: shutdown}\n");
+  ASSERT_TRUE(d.processes[1].shutdown_on_exit);
+  std::ostringstream log;
+  ml::SupervisorOptions opts;
+  opts.shutdown_timeout_s = 3;
+  const int rc = ml::run_launch(d, opts, log);
+  EXPECT_EQ(rc, 0) << log.str();
+  EXPECT_NE(log.str().find("[mission] mission done"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("mission exited and has on_exit: shutdown"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("[helper] bye"), std::string::npos) << log.str();
+}
+
 TEST(Supervisor, EscalatesToSigkillWhenIgnored)
 {
   FakePrefix prefix;

@@ -62,6 +62,9 @@ struct ProcessDescription
   std::vector<std::string> extra_args;   ///< `args` attribute, split on spaces
   bool respawn = false;
   double respawn_delay = 0.0;
+  /// `on_exit: shutdown`: when this process ends (and is not respawned), the whole launch
+  /// shuts down, as ROS 2 launch's on_exit Shutdown action does.
+  bool shutdown_on_exit = false;
   std::string output = "screen";
   bool is_container = false;
   std::vector<ComposableNode> components;

@@ -48,12 +48,17 @@ FusionNode::Params FusionNode::declare_params()
 {
   Params p;
   p.mrf_budget_s = declare_parameter<double>("mrf.budget_s", p.mrf_budget_s);
+  p.mrf_max_cg_iterations = declare_parameter<int64_t>("mrf.max_cg_iterations", p.mrf_max_cg_iterations);
   p.smoothness_weight = declare_parameter<double>("mrf.smoothness_weight", p.smoothness_weight);
   p.mrf_enabled = declare_parameter<bool>("mrf.enabled", p.mrf_enabled);
   p.min_inliers = static_cast<int>(declare_parameter<int64_t>("planes.min_inliers", p.min_inliers));
   p.up_in_camera = declare_parameter<std::vector<double>>("up_in_camera", p.up_in_camera);
   if (p.mrf_budget_s <= 0) {
     throw std::invalid_argument(get_fully_qualified_name() + ": parameter 'mrf.budget_s' must be > 0");
+  }
+  if (p.mrf_max_cg_iterations < 0) {
+    throw std::invalid_argument(get_fully_qualified_name() +
+            ": parameter 'mrf.max_cg_iterations' must be >= 0 (0 = time budget)");
   }
   if (p.up_in_camera.size() != 3 ||
     std::hypot(p.up_in_camera[0], p.up_in_camera[1], p.up_in_camera[2]) < 1e-6)
@@ -82,14 +87,25 @@ FusionNode::FusionNode(const mantis::NodeOptions & options)
   depth_sub_ = create_subscription<Image>("/scanner/depth", qos,
       [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
   info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", qos,
-      [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {info_ = std::move(m);});
+      [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {
+        info_ = std::move(m);
+        // A pair that completed before the first camera_info (the driver publishes the info after
+        // the images) is fused now rather than lost.
+        if (pending_image_ && pending_depth_) {
+          auto image = std::move(pending_image_);
+          auto depth = std::move(pending_depth_);
+          fuse(image, depth);
+        }
+      });
 }
 
 void FusionNode::fuse(const std::shared_ptr<const Image> & image,
   const std::shared_ptr<const Image> & depth_msg)
 {
   if (!info_) {
-    MANTIS_WARN_THROTTLE(get_logger(), 2000, "no /camera/camera_info yet; frame skipped");
+    MANTIS_INFO(get_logger(), "no /camera/camera_info yet; the frame is fused when it arrives");
+    pending_image_ = image;
+    pending_depth_ = depth_msg;
     return;
   }
   if (depth_msg->encoding != "32FC1" || image->width != depth_msg->width ||
@@ -100,6 +116,8 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
       depth_msg->encoding, depth_msg->width, depth_msg->height, image->width, image->height);
     return;
   }
+  last_image_.store(image.get());
+  last_depth_.store(depth_msg.get());
   const cv::Mat depth = wrap(*depth_msg, CV_32FC1);
   cv::Mat guide;
   if (image->encoding == "rgb8") {
@@ -119,7 +137,9 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
     mp.smoothness_weight = params_.smoothness_weight;
     mp.threads = 1;
     MrfSolver solver(depth, guide, 1, mp);
-    solver.solve(MrfBudget::seconds(params_.mrf_budget_s));
+    solver.solve(params_.mrf_max_cg_iterations > 0 ?
+      MrfBudget::iterations(static_cast<long>(params_.mrf_max_cg_iterations)) :
+      MrfBudget::seconds(params_.mrf_budget_s));
     dense = solver.depth();
   }
   PinholeCamera cam;
@@ -194,6 +214,12 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
   arr->label_image = *to_image(labels, "16UC1", header);
   planes_pub_->publish(std::move(arr));
   ++frames_;
+}
+
+uint64_t FusionNode::serialization_count() const
+{
+  return depth_pub_->serialization_count() + normals_pub_->serialization_count() +
+         points_pub_->serialization_count() + planes_pub_->serialization_count();
 }
 
 }  // namespace mantis_fusion

@@ -10,7 +10,8 @@
 ///   /camera/image_raw    sensor_msgs/msg/Image (rgb8, bgr8 or mono8)
 ///   /scanner/depth       sensor_msgs/msg/Image (32FC1 metres on the camera raster, NaN = none)
 ///   /camera/camera_info  sensor_msgs/msg/CameraInfo (latest kept)
-///   Image and depth are paired by equal stamps (ExactTimeSynchronizer, queue 4).
+///   Image and depth are paired by equal stamps (ExactTimeSynchronizer, queue 4); a pair complete
+///   before the first camera_info waits for it (the latest such pair is kept).
 /// Publishes (reliable, keep_last 2), stamped and framed like the depth input:
 ///   /fusion/depth    sensor_msgs/msg/Image 32FC1 metres
 ///   /fusion/normals  sensor_msgs/msg/Image 32FC3 unit normals toward the camera, NaN = none
@@ -18,11 +19,17 @@
 ///   /fusion/planes   mantis_msgs/msg/PlaneArray (floor_index, heights above the floor)
 /// Parameters:
 ///   mrf.budget_s (double, 0.15 s)        time budget of the MRF per frame (anytime solver)
+///   mrf.max_cg_iterations (int, 0)       > 0: the MRF budget is this many full-scale CG iterations
+///                                        instead of time (mrf.budget_s ignored), so the fused
+///                                        depth is a function of the inputs alone (bit-identical
+///                                        on playback); 0 = time budget
 ///   mrf.smoothness_weight (double, 10)   MRF lambda (see mantis_fusion::MrfParams)
 ///   mrf.enabled (bool, true)             false: pass the scanner depth through
 ///   planes.min_inliers (int, 800)        smallest plane reported
 ///   up_in_camera (double[3], [0, -0.852, -0.523])  world up in the optical frame (camera
 ///                                        pitched 0.55 rad down, the simulator's mount)
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -43,6 +50,7 @@ public:
   struct Params
   {
     double mrf_budget_s = 0.15;
+    int64_t mrf_max_cg_iterations = 0;
     double smoothness_weight = 10.0;
     bool mrf_enabled = true;
     int min_inliers = 800;
@@ -52,7 +60,16 @@ public:
   explicit FusionNode(const mantis::NodeOptions & options);
 
   /// Frames fused so far.
-  uint64_t frames() const {return frames_;}
+  uint64_t frames() const {return frames_.load();}
+
+  /// Test hook: the image and depth messages of the last fused pair (addresses of the objects the
+  /// subscriptions delivered), nullptr before the first. Zero-copy tests compare them with what the
+  /// publisher handed out.
+  const void * last_image_address() const {return last_image_.load();}
+  const void * last_depth_address() const {return last_depth_.load();}
+  /// Test hook: messages serialised by this node's four output publishers (0 while no subscriber
+  /// outside the process is matched).
+  uint64_t serialization_count() const;
 
 private:
   using Image = sensor_msgs::msg::Image;
@@ -61,13 +78,16 @@ private:
 
   Params params_;
   std::shared_ptr<const sensor_msgs::msg::CameraInfo> info_;
+  /// The latest pair that arrived before any camera_info (fused when the first one comes).
+  std::shared_ptr<const Image> pending_image_, pending_depth_;
   mantis::ExactTimeSynchronizer<Image, Image> sync_{4};
   std::shared_ptr<mantis::Subscription<Image>> image_sub_, depth_sub_;
   std::shared_ptr<mantis::Subscription<sensor_msgs::msg::CameraInfo>> info_sub_;
   std::shared_ptr<mantis::Publisher<Image>> depth_pub_, normals_pub_;
   std::shared_ptr<mantis::Publisher<sensor_msgs::msg::PointCloud2>> points_pub_;
   std::shared_ptr<mantis::Publisher<mantis_msgs::msg::PlaneArray>> planes_pub_;
-  uint64_t frames_ = 0;
+  std::atomic<uint64_t> frames_{0};
+  std::atomic<const void *> last_image_{nullptr}, last_depth_{nullptr};
 };
 
 }  // namespace mantis_fusion
