@@ -46,6 +46,7 @@ if(BUILD_TESTING)
   mantis_add_gtest(test_codec test/test_codec.cpp LIBS mantis_interfaces_testing)
   mantis_add_gtest(test_roundtrip test/test_roundtrip.cpp LIBS mantis_interfaces_testing)
   mantis_add_gtest(test_dynamic test/test_dynamic.cpp LIBS mantis_interfaces_testing)
+  mantis_add_gtest(test_type_hash test/test_type_hash.cpp LIBS mantis_interfaces)
 
   # Conformance against independent ROS 2 tooling (npm @foxglove/rosmsg2-serialization).
   add_executable(mantis_interfaces_conformance test/conformance_tool.cpp)

@@ -12,6 +12,8 @@ function(mantis_generate_interfaces out_sources out_include)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   file(GLOB_RECURSE _defs CONFIGURE_DEPENDS "${ARG_ROOT}/*/msg/*.msg" "${ARG_ROOT}/*/srv/*.srv")
+  # The list of outputs comes from the generator: re-run CMake when it changes.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARG_GENERATOR})
   execute_process(
     COMMAND ${Python3_EXECUTABLE} ${ARG_GENERATOR} --root ${ARG_ROOT} --out ${ARG_OUT} --list-outputs
     OUTPUT_VARIABLE _outputs RESULT_VARIABLE _rc ERROR_VARIABLE _err)

@@ -15,6 +15,8 @@ tree, TypeInfo with the ros2msg schema text, registry entry).
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
 import os
 import re
 import sys
@@ -847,6 +849,122 @@ def emit_source(pkg: str, pkg_messages: List[Message], pkg_services: List[Servic
     return '\n'.join(out)
 
 
+# ---- RIHS01 type hashes (REP-2011), as rosidl_generator_type_description computes them ----
+#
+# The hash is SHA-256 over the JSON text of the type's TypeDescription
+# (type_description_interfaces): the type itself and every type it refers to,
+# sorted by name, each a list of fields {name, type {type_id, capacity,
+# string_capacity, nested_type_name}} in definition order (default values and
+# constants are not part of it). .msg types are seen as rosidl's IDL sees
+# them: char is uint8, an empty message has the placeholder uint8 member.
+
+FIELD_TYPE_IDS = {  # type_description_interfaces/msg/FieldType
+    'nested': 1, 'int8': 2, 'uint8': 3, 'int16': 4, 'uint16': 5, 'int32': 6, 'uint32': 7,
+    'int64': 8, 'uint64': 9, 'float32': 10, 'float64': 11, 'char': 3, 'bool': 15, 'byte': 16,
+    'string': 17, 'wstring': 18, 'bounded_string': 21, 'bounded_wstring': 22,
+}
+ARRAY_TYPE_ID_OFFSET = {'none': 0, 'fixed': 48, 'bounded': 96, 'sequence': 144}
+
+# Every service's implicit _Event message refers to this rosidl-provided type.
+SERVICE_EVENT_INFO = 'service_msgs/msg/ServiceEventInfo'
+
+
+def hash_field(name: str, ft: FieldType) -> dict:
+    if ft.is_nested:
+        base, nested = 'nested', msg_ref(ft.base)
+    elif ft.is_string:
+        base = ('bounded_' + ft.base) if ft.string_bound else ft.base
+        nested = ''
+    else:
+        base, nested = ft.base, ''
+    return {
+        'name': name,
+        'type': {
+            'type_id': FIELD_TYPE_IDS[base] + ARRAY_TYPE_ID_OFFSET[ft.array],
+            'capacity': ft.array_size if ft.array in ('fixed', 'bounded') else 0,
+            'string_capacity': ft.string_bound,
+            'nested_type_name': nested,
+        },
+    }
+
+
+def individual_descriptions(messages: Dict[str, Message], services: List[Service]) -> Dict[str, dict]:
+    """Every type by ROS name -> IndividualTypeDescription (as a dict, hashing order)."""
+    out = {}
+    for m in messages.values():
+        out[m.ros_name] = {'type_name': m.ros_name,
+                           'fields': [hash_field(f.name, f.type) for f in effective_fields(m)]}
+    out[SERVICE_EVENT_INFO] = {'type_name': SERVICE_EVENT_INFO, 'fields': [
+        hash_field('event_type', FieldType('uint8')),
+        hash_field('stamp', FieldType('builtin_interfaces/Time')),
+        hash_field('client_gid', FieldType('char', array='fixed', array_size=16)),
+        hash_field('sequence_number', FieldType('int64')),
+    ]}
+    for s in services:
+        def nested(name, field_name, array='none', size=0):
+            d = hash_field(field_name, FieldType('x/y', array=array, array_size=size))
+            d['type']['nested_type_name'] = f'{s.package}/srv/{name}'
+            return d
+        event = s.name + '_Event'
+        info = hash_field('info', FieldType('builtin_interfaces/Time'))
+        info['type']['nested_type_name'] = SERVICE_EVENT_INFO
+        out[f'{s.package}/srv/{event}'] = {'type_name': f'{s.package}/srv/{event}', 'fields': [
+            info,
+            nested(s.name + '_Request', 'request', 'bounded', 1),
+            nested(s.name + '_Response', 'response', 'bounded', 1),
+        ]}
+        out[s.ros_name] = {'type_name': s.ros_name, 'fields': [
+            nested(s.name + '_Request', 'request_message'),
+            nested(s.name + '_Response', 'response_message'),
+            nested(event, 'event_message'),
+        ]}
+    return out
+
+
+def type_hash(type_name: str, descriptions: Dict[str, dict]) -> str:
+    """RIHS01_<sha256 hex> of `type_name` with its referenced types."""
+    refs = set()
+    pending = [f['type']['nested_type_name'] for f in descriptions[type_name]['fields']]
+    while pending:
+        n = pending.pop()
+        if n and n not in refs:
+            if n not in descriptions:
+                raise IdlError(f'type hash of {type_name}: unknown referenced type {n}')
+            refs.add(n)
+            pending.extend(f['type']['nested_type_name'] for f in descriptions[n]['fields'])
+    full = {'type_description': descriptions[type_name],
+            'referenced_type_descriptions': [descriptions[n] for n in sorted(refs)]}
+    text = json.dumps(full, ensure_ascii=True, allow_nan=False, indent=None,
+                      separators=(', ', ': '), sort_keys=False)
+    return 'RIHS01_' + hashlib.sha256(text.encode('utf-8')).hexdigest()
+
+
+def emit_type_hashes(messages: Dict[str, Message], services: List[Service]) -> str:
+    """src/type_hashes.cpp: mantis_interfaces::type_hash() (include/mantis_interfaces/type_hash.hpp)."""
+    descriptions = individual_descriptions(messages, services)
+    names = sorted(list(messages) + [s.ros_name for s in services] +
+                   [f'{s.package}/srv/{s.name}_Event' for s in services])
+    out = ['// Generated by mantis_idl.py. Do not edit.',
+           '#include "mantis_interfaces/type_hash.hpp"', '',
+           '#include <algorithm>', '#include <array>', '#include <utility>', '',
+           'namespace mantis_interfaces {', '', 'namespace {', '',
+           f'constexpr std::array<std::pair<std::string_view, std::string_view>, {len(names)}> kHashes{{{{']
+    for n in names:
+        out.append(f'  {{"{n}", "{type_hash(n, descriptions)}"}},')
+    out += ['}};', '', '}  // namespace', '',
+            'std::string_view type_hash(std::string_view ros_type_name)',
+            '{',
+            '  const auto it = std::lower_bound(',
+            '    kHashes.begin(), kHashes.end(), ros_type_name,',
+            '    [](const auto & entry, std::string_view name) {return entry.first < name;});',
+            '  if (it == kHashes.end() || it->first != ros_type_name) {',
+            '    return {};',
+            '  }',
+            '  return it->second;',
+            '}', '', '}  // namespace mantis_interfaces', '']
+    return '\n'.join(out)
+
+
 def emit_all_types(messages: Dict[str, Message], services: List[Service], headers) -> str:
     """X-macro lists of every type, for tests and tools that iterate over all of them."""
     out = ['// Generated by mantis_idl.py. Do not edit. Not part of the public API.',
@@ -907,12 +1025,14 @@ def main(argv=None) -> int:
     sources = {pkg: os.path.join(args.out, 'src', f'{pkg}.cpp') for pkg in packages}
     all_types_header = os.path.join(args.out, 'include', 'mantis_interfaces', 'detail',
                                     'all_types.hpp')
+    hashes_source = os.path.join(args.out, 'src', 'type_hashes.cpp')
     if args.list_outputs:
         print(all_types_header)
         for h in sorted(headers):
             print(os.path.join(args.out, 'include', h))
         for pkg in packages:
             print(sources[pkg])
+        print(hashes_source)
         return 0
     if args.list_inputs:
         for p in sorted({m.path for m in messages.values()}):
@@ -923,6 +1043,7 @@ def main(argv=None) -> int:
             write_if_changed(os.path.join(args.out, 'include', h),
                              emit_header(group, service, messages))
         write_if_changed(all_types_header, emit_all_types(messages, services, headers))
+        write_if_changed(hashes_source, emit_type_hashes(messages, services))
         for pkg in packages:
             pm = [m for m in messages.values() if m.package == pkg]
             pm.sort(key=lambda m: (m.kind, m.name))

@@ -93,6 +93,10 @@ endif()
 mantis_install_verb(mantis-bench-rmw)
 
 # ---- install + export ----
+set(MANTIS_RMW_IMPLEMENTATIONS cyclonedds)
+if(MANTIS_RMW_BUILD_FASTDDS)
+  list(APPEND MANTIS_RMW_IMPLEMENTATIONS fastdds)
+endif()
 include(CMakePackageConfigHelpers)
 set_target_properties(mantis_rmw PROPERTIES INSTALL_RPATH "$ORIGIN")
 set_target_properties(mantis_rmw_cyclonedds PROPERTIES INSTALL_RPATH "$ORIGIN")

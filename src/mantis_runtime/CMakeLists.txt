@@ -83,4 +83,24 @@ if(BUILD_TESTING)
   target_compile_definitions(test_multiprocess PRIVATE
     MANTIS_RUNTIME_TEST_PEER="$<TARGET_FILE:mantis_runtime_test_peer>")
   add_dependencies(test_multiprocess mantis_runtime_test_peer)
+  mantis_add_gtest(test_type_hash test/test_type_hash.cpp
+    LIBS mantis_runtime mantis_runtime_test_support TIMEOUT 60)
+  # DDS Security with --enclave: a secured talker process and listener context.
+  mantis_add_gtest(test_security test/test_security.cpp
+    LIBS mantis_runtime mantis_runtime_test_support mantis_rmw::mantis_rmw_keystore TIMEOUT 120)
+  target_compile_definitions(test_security PRIVATE
+    MANTIS_RUNTIME_TEST_PEER="$<TARGET_FILE:mantis_runtime_test_peer>")
+  add_dependencies(test_security mantis_runtime_test_peer)
+
+  # The suites that use the middleware run a second time on Fast DDS (when
+  # mantis_rmw has that plugin): <test>_fastdds, same binary, with
+  # MANTIS_RMW_IMPLEMENTATION=fastdds. The first run uses the default (Cyclone DDS).
+  if("fastdds" IN_LIST mantis_rmw_IMPLEMENTATIONS)
+    foreach(t test_pubsub test_executor test_node test_tf test_multiprocess test_security test_type_hash)
+      add_test(NAME ${t}_fastdds COMMAND ${t})
+      get_test_property(${t} TIMEOUT _timeout)
+      set_tests_properties(${t}_fastdds PROPERTIES TIMEOUT ${_timeout}
+        ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
+    endforeach()
+  endif()
 endif()

@@ -5,6 +5,13 @@
 // then for each sample size writes one sample at a time on a ping topic and
 // waits for the peer to write it back on a pong topic. Reliable, volatile,
 // keep_last 2 (the ROS "default" profile with a smaller depth).
+//
+// --wake thread (default): both processes take and write on their main
+// thread, woken by the data-available callback through a condition variable,
+// as an executor does. --wake callback: both reply from inside the
+// data-available callback (on the middleware's receive thread), as ddsperf's
+// default listener mode does; the difference between the two is the cost of
+// the thread hand-offs.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -125,13 +132,57 @@ std::vector<std::string> environment_with(const std::vector<std::string>& extra)
   return env;
 }
 
+// Echo replying from the data-available callback (--wake callback).
+int run_echo_in_callback(Reader& reader, Writer& writer) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool stop = false;
+  std::string error;
+  auto last_activity = Clock::now();
+  SerializedSample s;
+  auto drain = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    while (!stop && reader.take(s)) {
+      last_activity = Clock::now();
+      if (s.data.size() == kStopSize) {
+        stop = true;
+        break;
+      }
+      const Status st = writer.write(s.data.data(), s.data.size());
+      if (!st.ok()) {
+        error = st.message();
+        stop = true;
+      }
+    }
+    if (stop) cv.notify_one();
+  };
+  reader.set_on_data_available(drain);
+  drain();
+  std::unique_lock<std::mutex> lock(m);
+  while (!stop) {
+    cv.wait_for(lock, std::chrono::milliseconds(100));
+    if (Clock::now() - last_activity > std::chrono::seconds(60)) {
+      error = "idle for 60 s, exiting";
+      break;
+    }
+  }
+  lock.unlock();
+  reader.set_on_data_available({});
+  if (!error.empty()) {
+    std::fprintf(stderr, "mantis-bench-rmw echo: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
+}
+
 int run_echo(const std::string& rmw, std::uint32_t domain, bool localhost_only, const std::string& ping,
-             const std::string& pong) {
+             const std::string& pong, bool wake_in_callback) {
   auto participant = make_participant(rmw, domain, localhost_only);
   WriterOptions wo;
   wo.max_blocking_time = 10'000'000'000;
   auto reader = participant->create_reader(ping, kType, bench_qos());
   auto writer = participant->create_writer(pong, kType, bench_qos(), wo);
+  if (wake_in_callback) return run_echo_in_callback(*reader, *writer);
   Waker waker;
   reader->set_on_data_available([&] { waker.notify(); });
   SerializedSample s;
@@ -180,6 +231,51 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
+// --wake callback: each pong's data-available callback writes the next ping.
+// Fills `rtts` (after `warmup` round trips); a ping unanswered for 5 s counts
+// as a timeout and the next one is sent.
+void measure_in_callback(Writer& writer, Reader& reader, const std::vector<std::uint8_t>& payload, int warmup,
+                         int iterations, std::vector<double>& rtts, int& timeouts) {
+  std::mutex m;
+  std::condition_variable cv;
+  const int total = warmup + iterations;
+  int sent = 0;
+  int answered = 0;
+  Clock::time_point t0;
+  std::string error;
+  SerializedSample s;
+  auto send_locked = [&] {
+    t0 = Clock::now();
+    ++sent;
+    const Status st = writer.write(payload.data(), payload.size());
+    if (!st.ok()) error = st.message();
+  };
+  reader.set_on_data_available([&] {
+    std::lock_guard<std::mutex> lock(m);
+    bool got = false;
+    while (reader.take(s)) got = true;
+    if (!got || answered >= sent || !error.empty()) return;
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    if (answered >= warmup) rtts.push_back(us);
+    ++answered;
+    if (sent < total) send_locked();
+    cv.notify_one();
+  });
+  std::unique_lock<std::mutex> lock(m);
+  send_locked();
+  while (answered < total && error.empty()) {
+    const int before = answered;
+    if (!cv.wait_for(lock, std::chrono::seconds(5), [&] { return answered != before || !error.empty(); })) {
+      if (answered >= warmup) ++timeouts;
+      answered = sent;
+      if (sent < total) send_locked();
+    }
+  }
+  lock.unlock();
+  reader.set_on_data_available({});
+  if (!error.empty()) throw std::runtime_error(error);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -216,6 +312,12 @@ int main(int argc, char** argv) {
                  "enclave of both processes in the secured run (create it with `mantis security create-enclave "
                  "KEYSTORE /mantis_bench`)")
       ->capture_default_str();
+  std::string wake = "thread";
+  app.add_option("--wake", wake,
+                 "where samples are handled: 'thread' (a waiting thread woken by the data-available callback, "
+                 "as an executor) or 'callback' (replies written inside the callback, as ddsperf's listener mode)")
+      ->check(CLI::IsMember({"thread", "callback"}))
+      ->capture_default_str();
   std::string ping, pong;
   auto* echo = app.add_subcommand("echo", "(internal) run as the echo peer");
   echo->add_option("--ping", ping)->required();
@@ -224,7 +326,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*echo) {
-      return run_echo(peer_rmw.empty() ? rmw_text : peer_rmw, domain, localhost_only, ping, pong);
+      return run_echo(peer_rmw.empty() ? rmw_text : peer_rmw, domain, localhost_only, ping, pong,
+                      wake == "callback");
     }
     const std::vector<std::string> rmws = rmw_text.empty() ? std::vector<std::string>{} : split_commas(rmw_text);
     for (const auto& r : rmws) {
@@ -238,7 +341,7 @@ int main(int argc, char** argv) {
       std::uint32_t run = 0;
       for (const auto& r : names) {
         for (const bool secure : {false, true}) {
-          std::vector<std::string> args = {"/proc/self/exe", "--sizes", sizes_text, "--iterations",
+          std::vector<std::string> args = {"/proc/self/exe", "--sizes", sizes_text, "--wake", wake, "--iterations",
                                            std::to_string(iterations), "--warmup", std::to_string(warmup),
                                            "--domain", std::to_string((domain + run++) % (kMaxDomainId - 1))};
           if (!r.empty()) {
@@ -288,7 +391,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> outputs;
       for (std::size_t i = 0; i < rmws.size(); ++i) {
         std::vector<std::string> args = {"/proc/self/exe", "--rmw", rmws[i], "--sizes", sizes_text,
-                                         "--iterations", std::to_string(iterations), "--warmup",
+                                         "--wake", wake, "--iterations", std::to_string(iterations), "--warmup",
                                          std::to_string(warmup), "--domain",
                                          std::to_string((domain + i) % (kMaxDomainId + 1))};
         if (!peer_rmw.empty()) {
@@ -333,7 +436,7 @@ int main(int argc, char** argv) {
     Waker waker;
     reader->set_on_data_available([&] { waker.notify(); });
 
-    std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain)};
+    std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain), "--wake", wake};
     if (!localhost_only) child_args.push_back("--network");
     const std::string echo_rmw = peer_rmw.empty() ? std::string(middleware(rmw).name()) : peer_rmw;
     child_args.push_back("--rmw");
@@ -371,7 +474,11 @@ int main(int argc, char** argv) {
       Result r;
       r.size = size;
       std::vector<double> rtts;
-      for (int i = 0; i < warmup + iterations; ++i) {
+      if (wake == "callback") {
+        measure_in_callback(*writer, *reader, payload, warmup, iterations, rtts, r.timeouts);
+        reader->set_on_data_available([&] { waker.notify(); });
+      }
+      for (int i = 0; wake == "thread" && i < warmup + iterations; ++i) {
         const auto t0 = Clock::now();
         const Status st = writer->write(payload.data(), payload.size());
         if (!st.ok()) {
@@ -408,8 +515,9 @@ int main(int argc, char** argv) {
 
     if (json) {
       std::printf("{\"benchmark\":\"rmw_roundtrip\",\"implementation\":\"%s\",\"peer_implementation\":\"%s\","
-                  "\"localhost_only\":%s,\"results\":[",
-                  std::string(middleware(rmw).name()).c_str(), echo_rmw.c_str(), localhost_only ? "true" : "false");
+                  "\"localhost_only\":%s,\"wake\":\"%s\",\"results\":[",
+                  std::string(middleware(rmw).name()).c_str(), echo_rmw.c_str(), localhost_only ? "true" : "false",
+                  wake.c_str());
       for (std::size_t i = 0; i < results.size(); ++i) {
         const auto& r = results[i];
         std::printf("%s{\"size_bytes\":%zu,\"iterations\":%d,\"timeouts\":%d,\"min_us\":%.1f,\"p50_us\":%.1f,"

@@ -64,6 +64,10 @@ std::shared_ptr<Context> Context::make(const std::vector<std::string>& args,
   c->domain_id_ = options.domain_id ? *options.domain_id : rmw::domain_id_from_environment();
   rmw::ParticipantOptions po = rmw::ParticipantOptions::from_environment();
   if (options.localhost_only) po.localhost_only = *options.localhost_only;
+  // The participant's enclave: its USER_DATA "enclave=<e>;" and, with DDS
+  // Security on, the keystore's enclaves/<e> (mantis_rmw/security.hpp).
+  if (c->arguments_.enclave) po.enclave = *c->arguments_.enclave;
+  c->enclave_ = po.enclave;
   c->participant_ = rmw::load_middleware().create_participant(c->domain_id_, po);
   c->intra_process_ = std::make_unique<detail::IntraProcessManager>();
   c->graph_ = std::make_unique<detail::GraphCache>(*c->participant_);

@@ -4,7 +4,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "endpoint_user_data.hpp"
 #include "mantis_interfaces/registry.hpp"
+#include "mantis_interfaces/type_hash.hpp"
 #include "mantis_runtime/client.hpp"
 #include "mantis_runtime/clock.hpp"
 #include "mantis_runtime/generic.hpp"
@@ -57,6 +59,12 @@ std::uint64_t fnv1a(const rmw::Gid& gid) {
 
 }  // namespace
 
+std::string detail::endpoint_user_data(std::string_view ros_type, const std::string& user_data) {
+  const std::string_view hash = mantis_interfaces::type_hash(ros_type);
+  if (hash.empty() || user_data.find("typehash=") != std::string::npos) return user_data;
+  return "typehash=" + std::string(hash) + ";" + user_data;
+}
+
 // ------------------------------------------------------------------ publisher
 
 PublisherBase::PublisherBase(std::shared_ptr<detail::NodeBase> node, const std::string& topic,
@@ -68,7 +76,7 @@ PublisherBase::PublisherBase(std::shared_ptr<detail::NodeBase> node, const std::
       qos_(validated(qos)),
       transient_local_(qos_.durability == Durability::transient_local) {
   rmw::WriterOptions wo;
-  wo.user_data = options.user_data;
+  wo.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
   writer_ = node_->context().participant().create_writer(to_dds_topic(topic_),
                                                          std::string(type.dds_name), qos_, wo);
   ipc_topic_ = node_->context().intra_process().topic(topic_);
@@ -120,7 +128,7 @@ SubscriptionBase::SubscriptionBase(std::shared_ptr<detail::NodeBase> node,
       qos_(validated(qos)),
       intra_process_(intra_process) {
   rmw::ReaderOptions ro;
-  ro.user_data = options.user_data;
+  ro.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
   ro.ignore_local = intra_process;
   reader_ = node_->context().participant().create_reader(to_dds_topic(topic_),
                                                          std::string(type.dds_name), qos_, ro);
@@ -190,8 +198,10 @@ GenericPublisher::GenericPublisher(std::shared_ptr<detail::NodeBase> node, const
       type_name_(type_name),
       type_(&find_type_or_throw(type_name)),
       qos_(validated(qos)) {
+  rmw::WriterOptions wo;
+  wo.user_data = detail::endpoint_user_data(type_->ros_name, {});
   writer_ = node_->context().participant().create_writer(to_dds_topic(topic_),
-                                                         std::string(type_->dds_name), qos_);
+                                                         std::string(type_->dds_name), qos_, wo);
   ipc_topic_ = node_->context().intra_process().topic(topic_);
   node_->add_endpoint(writer_->gid(), true);
 }
@@ -238,7 +248,7 @@ GenericSubscription::GenericSubscription(std::shared_ptr<detail::NodeBase> node,
       callback_(std::move(callback)) {
   const mantis_interfaces::TypeInfo& type = find_type_or_throw(type_name);
   rmw::ReaderOptions ro;
-  ro.user_data = options.user_data;
+  ro.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
   reader_ = node_->context().participant().create_reader(
       to_dds_topic(topic_), std::string(type.dds_name), validated(qos), ro);
   reader_->set_on_data_available([this] {
@@ -422,9 +432,14 @@ ServiceBase::ServiceBase(std::shared_ptr<detail::NodeBase> node, const std::stri
       info_(&info) {
   const QosProfile q = validated(qos);
   auto& p = node_->context().participant();
+  // Both endpoints of a service carry the service type's hash (as rmw does).
+  rmw::ReaderOptions ro;
+  ro.user_data = detail::endpoint_user_data(info.ros_name, {});
+  rmw::WriterOptions wo;
+  wo.user_data = ro.user_data;
   request_reader_ = p.create_reader(to_dds_request_topic(name_),
-                                    std::string(info.request->dds_name), q);
-  reply_writer_ = p.create_writer(to_dds_reply_topic(name_), std::string(info.response->dds_name), q);
+                                    std::string(info.request->dds_name), q, ro);
+  reply_writer_ = p.create_writer(to_dds_reply_topic(name_), std::string(info.response->dds_name), q, wo);
   request_reader_->set_on_data_available([this] {
     ready_.store(true);
     node_->notify();
@@ -480,9 +495,13 @@ ClientBase::ClientBase(std::shared_ptr<detail::NodeBase> node, const std::string
       info_(&info) {
   const QosProfile q = validated(qos);
   auto& p = node_->context().participant();
+  rmw::ReaderOptions ro;
+  ro.user_data = detail::endpoint_user_data(info.ros_name, {});
+  rmw::WriterOptions wo;
+  wo.user_data = ro.user_data;
   request_writer_ = p.create_writer(to_dds_request_topic(name_),
-                                    std::string(info.request->dds_name), q);
-  reply_reader_ = p.create_reader(to_dds_reply_topic(name_), std::string(info.response->dds_name), q);
+                                    std::string(info.request->dds_name), q, wo);
+  reply_reader_ = p.create_reader(to_dds_reply_topic(name_), std::string(info.response->dds_name), q, ro);
   guid_ = fnv1a(request_writer_->gid());
   auto on_match = [this](const rmw::MatchedStatus&) {
     { std::lock_guard lock(match_mutex_); }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 
+#include "endpoint_user_data.hpp"
 #include "mantis_interfaces/serialization.hpp"
 #include "mantis_runtime/names.hpp"
 #include "rmw_dds_common/msg/participant_entities_info.hpp"
@@ -72,8 +73,11 @@ void GraphCache::start() {
   wq.depth = 1;
   rmw::QosProfile rq = wq;
   rq.history = rmw::History::keep_all;
-  writer_ = participant_.create_writer(kDiscoveryTopic, std::string(type.dds_name), wq);
+  rmw::WriterOptions wo;
+  wo.user_data = endpoint_user_data(type.ros_name, {});
+  writer_ = participant_.create_writer(kDiscoveryTopic, std::string(type.dds_name), wq, wo);
   rmw::ReaderOptions ro;
+  ro.user_data = wo.user_data;
   ro.ignore_local = true;
   reader_ = participant_.create_reader(kDiscoveryTopic, std::string(type.dds_name), rq, ro);
   reader_->set_on_data_available([this] { on_discovery_data(); });

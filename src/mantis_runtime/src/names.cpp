@@ -202,7 +202,13 @@ RosArguments parse_ros_arguments(const std::vector<std::string>& args) {
     } else if (a == "--log-level") {
       out.log_level = value("--log-level");
     } else if (a == "-e" || a == "--enclave") {
-      (void)value("--enclave");
+      const std::string enclave = value("--enclave");
+      try {
+        validate_namespace(enclave);  // rcl's rule: an absolute name like a namespace
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--ros-args --enclave '" + enclave + "': " + e.what());
+      }
+      out.enclave = enclave;
     } else if (a == "--disable-rosout-logs" || a == "--enable-rosout-logs" ||
                a == "--disable-stdout-logs" || a == "--enable-stdout-logs" ||
                a == "--disable-external-lib-logs" || a == "--enable-external-lib-logs") {

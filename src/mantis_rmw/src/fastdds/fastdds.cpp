@@ -304,8 +304,9 @@ void add_initial_peers(dds::DomainParticipantQos& pqos, const std::vector<std::s
 
 class ParticipantCore final : public dds::DomainParticipantListener {
  public:
-  ParticipantCore(std::uint32_t domain_id, const ParticipantOptions& options) : domain_id_(domain_id) {
-    auto* factory = dds::DomainParticipantFactory::get_instance();
+  ParticipantCore(std::uint32_t domain_id, const ParticipantOptions& options)
+      : factory_(dds::DomainParticipantFactory::get_shared_instance()), domain_id_(domain_id) {
+    dds::DomainParticipantFactory* factory = factory_.get();
     dds::DomainParticipantQos pqos = factory->get_default_participant_qos();
     pqos.name("mantis");
     user_data_ = "enclave=" + options.enclave + ";" + options.user_data;
@@ -392,7 +393,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
       graph_thread_.join();
     }
     participant_->delete_contained_entities();
-    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    factory_->delete_participant(participant_);
   }
 
   ParticipantCore(const ParticipantCore&) = delete;
@@ -438,6 +439,25 @@ class ParticipantCore final : public dds::DomainParticipantListener {
       participant_->delete_topic(it->second.topic);
       topics_.erase(it);
     }
+  }
+
+  // Readers of this participant created with ReaderOptions::ignore_local.
+  // Fast DDS 2.9 matches them with our own writers anyway; writers hide
+  // those matches (as Cyclone's ignore-local does not make them).
+  void add_ignore_local_reader(const Gid& reader) {
+    std::lock_guard<std::mutex> lock(ignore_local_mutex_);
+    ignore_local_readers_.insert(reader);
+  }
+  void remove_ignore_local_reader(const Gid& reader) {
+    std::lock_guard<std::mutex> lock(ignore_local_mutex_);
+    ignore_local_readers_.erase(reader);
+  }
+  bool ignores_local_writers(const Gid& reader) const {
+    if (!reader.same_participant(gid_)) {
+      return false;
+    }
+    std::lock_guard<std::mutex> lock(ignore_local_mutex_);
+    return ignore_local_readers_.count(reader) != 0;
   }
 
   // Own endpoints, recorded at creation and removal.
@@ -607,6 +627,10 @@ class ParticipantCore final : public dds::DomainParticipantListener {
     }
   }
 
+  // Held so that the factory (and the Fast DDS resources it owns) outlives
+  // this participant even when the last one is destroyed from a static
+  // destructor at exit, after Fast DDS's own singletons would have gone.
+  std::shared_ptr<dds::DomainParticipantFactory> factory_;
   std::uint32_t domain_id_;
   std::string user_data_;
   dds::DomainParticipant* participant_ = nullptr;
@@ -617,6 +641,9 @@ class ParticipantCore final : public dds::DomainParticipantListener {
 
   std::mutex topics_mutex_;
   std::map<std::string, TopicEntry> topics_;
+
+  mutable std::mutex ignore_local_mutex_;
+  std::set<Gid> ignore_local_readers_;
 
   std::mutex dispatch_mutex_;  // serialises graph callbacks; taken before state_mutex_
   std::function<void(const GraphEvent&)> listener_;
@@ -757,11 +784,8 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
   const QosProfile& qos() const override { return qos_; }
 
   std::int32_t matched_readers() const override {
-    dds::PublicationMatchedStatus st;
-    if (entity_->get_publication_matched_status(st) != ReturnCode::RETCODE_OK) {
-      return 0;
-    }
-    return st.current_count;
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    return static_cast<std::int32_t>(matched_.size());
   }
   void set_on_matched(std::function<void(const MatchedStatus&)> cb) override { set_matched(std::move(cb)); }
   void set_on_qos_event(std::function<void(const QosEvent&)> cb) override { set_qos_event(std::move(cb)); }
@@ -769,7 +793,30 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
 
  private:
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& st) override {
-    deliver_matched(static_cast<std::uint32_t>(st.total_count), st.current_count, st.current_count_change);
+    // Readers of our participant that ignore local writers are matched by
+    // Fast DDS 2.9 but drop our samples: they do not count (as in Cyclone).
+    const Gid reader = to_gid(st.last_subscription_handle);
+    if (core_->ignores_local_writers(reader)) {
+      return;
+    }
+    MatchedStatus filtered;
+    {
+      std::lock_guard<std::mutex> lock(matched_mutex_);
+      const std::size_t before = matched_.size();
+      if (st.current_count_change > 0) {
+        if (matched_.insert(reader).second) {
+          ++matched_total_;
+        }
+      } else if (st.current_count_change < 0) {
+        matched_.erase(reader);
+      }
+      filtered.current_count = static_cast<std::int32_t>(matched_.size());
+      filtered.current_count_change = filtered.current_count - static_cast<std::int32_t>(before);
+      filtered.total_count = matched_total_;
+    }
+    if (filtered.current_count_change != 0) {
+      deliver_matched(filtered.total_count, filtered.current_count, filtered.current_count_change);
+    }
   }
   void on_offered_incompatible_qos(dds::DataWriter*, const dds::OfferedIncompatibleQosStatus& st) override {
     deliver_qos_event(QosEventKind::offered_incompatible_qos, st.total_count, st.total_count_change,
@@ -780,6 +827,9 @@ class FastWriter final : public Writer, private EndpointBase, private dds::DataW
   }
 
   dds::DataWriter* entity_ = nullptr;
+  mutable std::mutex matched_mutex_;  // matched readers, without local ignore-local ones
+  std::set<Gid> matched_;
+  std::uint32_t matched_total_ = 0;
 };
 
 class FastReader final : public Reader, private EndpointBase, private dds::DataReaderListener {
@@ -806,11 +856,15 @@ class FastReader final : public Reader, private EndpointBase, private dds::DataR
     }
     gid_ = to_gid(entity_->guid());
     local_qos().add(gid_, qos_);
+    if (ignore_local_) {
+      core_->add_ignore_local_reader(gid_);  // before enable() matches it
+    }
     const ReturnCode enabled = entity_->enable();
     if (enabled != ReturnCode::RETCODE_OK) {
       local_qos().remove(gid_);
       entity_->set_listener(nullptr);
       core_->subscriber()->delete_datareader(entity_);
+      core_->remove_ignore_local_reader(gid_);
       core_->release_topic(topic);
       throw std::runtime_error("create_reader: Fast DDS could not enable the datareader for topic '" + topic +
                                "': " + rc_name(enabled) +
@@ -829,6 +883,7 @@ class FastReader final : public Reader, private EndpointBase, private dds::DataR
     }
     entity_->set_listener(nullptr);
     core_->subscriber()->delete_datareader(entity_);
+    core_->remove_ignore_local_reader(gid_);  // after the unmatch callbacks
     core_->release_topic(topic_);
     local_qos().remove(gid_);
     core_->forget(gid_);

@@ -59,6 +59,9 @@ class Context : public std::enable_shared_from_this<Context> {
   bool sleep_for(std::chrono::nanoseconds d);
 
   const RosArguments& arguments() const { return arguments_; }
+  /// The DDS Security enclave of this context's participant: `--ros-args
+  /// --enclave`, default "/".
+  const std::string& enclave() const { return enclave_; }
   std::uint32_t domain_id() const { return domain_id_; }
 
   rmw::Participant& participant() { return *participant_; }
@@ -74,6 +77,7 @@ class Context : public std::enable_shared_from_this<Context> {
 
   RosArguments arguments_;
   std::uint32_t domain_id_ = 0;
+  std::string enclave_ = "/";
   std::unique_ptr<rmw::Participant> participant_;
   std::unique_ptr<detail::IntraProcessManager> intra_process_;
   std::unique_ptr<detail::GraphCache> graph_;

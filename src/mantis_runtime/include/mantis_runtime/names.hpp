@@ -51,6 +51,10 @@ struct RosArguments {
   /// `--params-file FILE` in order.
   std::vector<std::string> params_files;
   std::optional<std::string> log_level;
+  /// `--enclave /e` (or `-e`): the DDS Security enclave of the process's
+  /// participant (keystore directory enclaves/e; ROS_SECURITY_ENCLAVE_OVERRIDE
+  /// still takes precedence). Absolute, as a namespace.
+  std::optional<std::string> enclave;
   /// Arguments not inside --ros-args (argv[0] included when given).
   std::vector<std::string> unparsed;
 };
