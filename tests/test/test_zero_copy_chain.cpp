@@ -58,6 +58,18 @@ struct Kept
   }
 };
 
+/// Fails for every topic `node` serialised a message on, except the transient-local ones whose
+/// history DDS keeps for late joiners (/rosout log lines, /tf_static): those are always
+/// serialised, a known limitation of the runtime.
+void expect_nothing_serialised(const mantis::Node & node)
+{
+  for (const auto & [topic, count] : node.serialization_counts()) {
+    if (topic == "/rosout" || topic == "/tf_static") {continue;}
+    ADD_FAILURE() << node.get_name() << " serialised " << count << " message(s) on " << topic
+                  << " with no subscriber outside the process";
+  }
+}
+
 class ZeroCopyChain : public ::testing::Test
 {
 protected:
@@ -178,8 +190,14 @@ TEST_F(ZeroCopyChain, ConsumersGetThePublishedObjectsAndNothingIsSerialised)
     EXPECT_EQ(d.height, 480u);
   }
 
-  // No subscriber outside this process: FusionNode's publishers serialised nothing.
+  // No subscriber outside this process: FusionNode's publishers serialised nothing, and neither
+  // did the simulator's (stripe frames, /tf, /clock, ...) or the driver's (depth, cloud, image).
   EXPECT_EQ(fusion_->serialization_count(), 0u);
+  for (const mantis::Node * n : {static_cast<const mantis::Node *>(sim_.get()),
+      static_cast<const mantis::Node *>(driver_.get()), static_cast<const mantis::Node *>(fusion_.get())})
+  {
+    expect_nothing_serialised(*n);
+  }
 }
 
 TEST_F(ZeroCopyChain, AnOutsideSubscriberMakesFusionSerialiseOncePerMessage)
@@ -244,6 +262,8 @@ TEST_F(ZeroCopyChain, TheDetectorConsumesFusionOutputInProcess)
   // The detector's subscriptions to /camera/image_raw, /fusion/depth and /fusion/planes are
   // intra-process: were one of them a DDS reader, FusionNode would have serialised for it.
   EXPECT_EQ(fusion_->serialization_count(), 0u);
+  // Nor did the detector serialise its /detections, /detections_3d, /detections_baseline.
+  expect_nothing_serialised(*detector_.node);
 }
 
 TEST_F(ZeroCopyChain, TheDetectorDetectsTheFirstScanOfAFreshPipeline)

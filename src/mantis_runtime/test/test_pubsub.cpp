@@ -133,6 +133,7 @@ TEST_F(PubSub, NoSerialisationWithoutRemoteReaders) {
   ASSERT_TRUE(spin_until(*exec_, [&] { return got == 10; }));
   EXPECT_EQ(pub->serialization_count(), 0u);
   EXPECT_EQ(pub->intra_process_deliveries(), 10u);
+  EXPECT_EQ(node_->serialization_counts().count(pub->get_topic_name()), 0u);
 }
 
 TEST_F(PubSub, SerialisedExactlyOncePerPublishWithGenericAndRemoteReaders) {
@@ -170,6 +171,7 @@ TEST_F(PubSub, SerialisedExactlyOncePerPublishWithGenericAndRemoteReaders) {
     return local.size() == 3 && generic == 3 && remote == 3;
   }));
   EXPECT_EQ(pub->serialization_count(), 3u);
+  EXPECT_EQ(node_->serialization_counts().at(pub->get_topic_name()), 3u);  // the node's tally
   EXPECT_EQ(local, raws);
   EXPECT_EQ(sub->received_count(), 3u);  // not twice (DDS does not deliver local samples to it)
 }

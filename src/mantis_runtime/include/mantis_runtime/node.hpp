@@ -204,6 +204,12 @@ class Node {
   // ------------------------------------------------------------ misc
   /// Callbacks of this node that threw (caught by the executor).
   std::uint64_t callback_exception_count() const { return base_->exception_count(); }
+  /// Messages serialised by this node's publishers so far, per topic (at most one per publish:
+  /// only when a DDS reader, a generic subscription or transient-local durability needs the
+  /// bytes; topics never serialised are absent).
+  std::map<std::string, std::uint64_t> serialization_counts() const {
+    return base_->serialization_counts();
+  }
   const std::shared_ptr<detail::NodeBase>& base() const { return base_; }
 
  private:

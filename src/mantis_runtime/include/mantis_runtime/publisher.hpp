@@ -215,6 +215,7 @@ class Publisher : public PublisherBase, public detail::IpcPublisherBase {
       return;
     }
     serializations_.fetch_add(1, std::memory_order_relaxed);
+    node_->count_serialization(topic_);
     write_bytes(buffer_);
   }
 

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -131,6 +132,15 @@ class NodeBase : public std::enable_shared_from_this<NodeBase> {
 
   void count_exception() { exceptions_.fetch_add(1, std::memory_order_relaxed); }
   std::uint64_t exception_count() const { return exceptions_.load(); }
+  /// Messages serialised by this node's publishers, per topic (for zero-copy checks).
+  void count_serialization(const std::string& topic) {
+    std::lock_guard lock(serializations_mutex_);
+    ++serializations_[topic];
+  }
+  std::map<std::string, std::uint64_t> serialization_counts() const {
+    std::lock_guard lock(serializations_mutex_);
+    return serializations_;
+  }
 
   /// Graph registration of this node's endpoints.
   void add_endpoint(const rmw::Gid& gid, bool is_writer);
@@ -157,6 +167,8 @@ class NodeBase : public std::enable_shared_from_this<NodeBase> {
   int in_flight_ = 0;
   std::vector<std::thread::id> running_threads_;
   std::atomic<std::uint64_t> exceptions_{0};
+  mutable std::mutex serializations_mutex_;
+  std::map<std::string, std::uint64_t> serializations_;
   std::atomic<bool> closing_{false};
 };
 
