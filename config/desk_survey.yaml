@@ -9,7 +9,7 @@ desk_survey:
     shutdown_when_done: true    # the container (and `mantis launch`) exits when the survey is done
     sim_node: /sim_world
     scan_service: /scanner_driver/scan
-    detector_label: combined    # must match detector_node's detector / baseline_detector
+    detector_label: patch_3d    # must match detector_node's detector / baseline_detector
     baseline_label: patch_2d
     classes: [mug, cup, stapler]
     class_aliases: ["paper_cup=cup"]

@@ -3,7 +3,7 @@
 detector_node:
   ros__parameters:
     models_dir: ""               # "" = installed share/mantis_detection/models (config/models)
-    detector: combined           # patch_2d | patch_3d | features_3d | combined
+    detector: patch_3d           # patch_2d | patch_3d | features_3d | combined (patch_3d scores best: 5-fold AP on bench_office_150)
     baseline_detector: patch_2d  # also published on /detections_baseline; "" = none
     # classes: [mug, cup, stapler]   # default (unset): every class of the manifest
     min_probability: 0.5

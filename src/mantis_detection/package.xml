@@ -12,6 +12,14 @@
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
+  <!-- simulated datasets only (library mantis_detection_simdata, mantis-detect dataset) -->
+  <depend>mantis_sim</depend>
+  <depend>mantis_scanner</depend>
+  <depend>mantis_fusion</depend>
+  <!-- runtime dependencies of the DetectorNode component only (src/components) -->
+  <depend>mantis_interfaces</depend>
+  <depend>mantis_runtime</depend>
+  <depend>mantis_container</depend>
   <build_depend>libcli11-dev</build_depend>
   <test_depend>gtest</test_depend>
   <export><build_type>cmake</build_type></export>

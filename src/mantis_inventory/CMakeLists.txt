@@ -5,6 +5,7 @@ find_package(mantis_cmake REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mantis_sim REQUIRED)
+find_package(mantis_detection REQUIRED)
 
 # Survey scoring, report and figures: no runtime dependency.
 add_library(mantis_inventory SHARED src/matching.cpp src/survey_report.cpp src/figures.cpp)
@@ -14,7 +15,7 @@ target_include_directories(mantis_inventory PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(mantis_inventory
-  PUBLIC opencv_core Eigen3::Eigen mantis_sim::mantis_sim
+  PUBLIC opencv_core Eigen3::Eigen mantis_sim::mantis_sim mantis_detection::mantis_detection
   PRIVATE opencv_imgproc opencv_imgcodecs)
 
 install(DIRECTORY include/ DESTINATION include)

@@ -13,12 +13,12 @@
   <depend>mantis_runtime</depend>
   <depend>mantis_container</depend>
   <depend>mantis_sim</depend>
+  <depend>mantis_detection</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <!-- the survey's pipeline, loaded by launch_scripts/desk_survey.launch.yaml -->
   <exec_depend>mantis_scanner</exec_depend>
   <exec_depend>mantis_fusion</exec_depend>
-  <exec_depend>mantis_detection</exec_depend>
   <exec_depend>mantis_bag</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>yaml-cpp</test_depend>

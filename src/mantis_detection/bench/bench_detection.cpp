@@ -1,7 +1,10 @@
 // mantis-bench-detection: trains a small 3-D patch detector on synthetic scenes, then times
 // detection on one synthetic 640x480 scene. Training time is reported separately.
+// With --models DIR --dataset DIR [--scene K]: times every detector of a trained model set (all
+// its classes) on one scene of a scene dataset.
 #include <algorithm>
 #include <chrono>
+#include <string>
 #include <cstdio>
 #include <iostream>
 #include <vector>
@@ -9,7 +12,9 @@
 #include <CLI/CLI.hpp>
 
 #include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/model_set.hpp"
 #include "mantis_detection/patch_detector.hpp"
+#include "mantis_detection/scene_dataset.hpp"
 #include "mantis_detection/synthetic.hpp"
 
 int main(int argc, char ** argv)
@@ -26,7 +31,71 @@ int main(int argc, char ** argv)
   app.add_option("--repeats", repeats, "timed detection runs")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--train-scenes", train_scenes, "synthetic training scenes")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("--vision-only", vision_only, "benchmark the 2-D variant (no depth, no pruning)");
+  std::string models_dir;
+  std::string dataset_dir;
+  int scene_index = 0;
+  auto * mo = app.add_option("--models", models_dir,
+    "model directory (manifest.yaml): time every detector of every class on one dataset scene instead")
+    ->check(CLI::ExistingDirectory);
+  auto * dso = app.add_option("--dataset", dataset_dir, "scene dataset folder (with --models)")->needs(mo);
+  mo->needs(dso);
+  app.add_option("--scene", scene_index, "index of the dataset scene (with --models)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+
+  if (!models_dir.empty()) {
+    try {
+      const ModelSet models = ModelSet::load(models_dir);
+      SceneDataset ds = load_scene_dataset(dataset_dir);
+      if (scene_index < 0 || scene_index >= static_cast<int>(ds.scenes.size())) {
+        std::cerr << "mantis-bench-detection: --scene " << scene_index << " outside 0.." << ds.scenes.size() - 1 << "\n";
+        return 2;
+      }
+      const SceneRecord & sc = ds.scenes[static_cast<std::size_t>(scene_index)];
+      const SceneInput in = sc.input();
+      std::vector<GroundTruth> gt;
+      for (const auto & l : sc.labels) {
+        gt.push_back(GroundTruth{0, l.class_name, l.box, l.difficult});
+      }
+      std::string rows;
+      if (!json) {
+        std::printf("scene %d of %s (%dx%d), classes:", scene_index, dataset_dir.c_str(), sc.image.cols, sc.image.rows);
+        for (const auto & c : models.classes()) {
+          std::printf(" %s", c.c_str());
+        }
+        std::printf("\n%-12s %12s %12s %10s\n", "detector", "median ms", "min ms", "detections");
+      }
+      for (const auto & det : ModelSet::detector_names()) {
+        if (!models.has(det)) {
+          continue;
+        }
+        std::vector<double> t;
+        std::size_t n = 0;
+        for (int r = 0; r < repeats; ++r) {
+          const auto a = Clock::now();
+          n = models.detect(in, det).size();
+          t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+        }
+        std::sort(t.begin(), t.end());
+        if (json) {
+          char buf[256];
+          std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"median_ms\": %.2f, \"min_ms\": %.2f, \"detections\": %zu}",
+            rows.empty() ? "" : ", ", det.c_str(), t[t.size() / 2], t.front(), n);
+          rows += buf;
+        } else {
+          std::printf("%-12s %12.2f %12.2f %10zu\n", det.c_str(), t[t.size() / 2], t.front(), n);
+        }
+      }
+      if (json) {
+        std::printf("{\"mode\": \"models\", \"scene\": %d, \"image\": [%d, %d], \"classes\": %zu, "
+          "\"repeats\": %d, \"detectors\": {%s}}\n", scene_index, sc.image.cols, sc.image.rows,
+          models.classes().size(), repeats, rows.c_str());
+      }
+    } catch (const std::exception & e) {
+      std::cerr << "mantis-bench-detection: " << e.what() << "\n";
+      return 2;
+    }
+    return 0;
+  }
 
   std::vector<TrainingImage> train;
   for (int i = 0; i < train_scenes; ++i) {

@@ -196,4 +196,37 @@ std::string evaluation_to_json(const std::map<std::string, ClassEvaluation> & re
   return o.str();
 }
 
+std::string evaluations_to_json(
+  const std::vector<std::pair<std::string, std::map<std::string, ClassEvaluation>>> & per_detector)
+{
+  std::set<std::string> classes;
+  for (const auto & [det, res] : per_detector) {
+    for (const auto & [cls, r] : res) {
+      classes.insert(cls);
+    }
+  }
+  std::ostringstream o;
+  o << "{\"classes\": {";
+  bool first_class = true;
+  for (const auto & cls : classes) {
+    o << (first_class ? "" : ", ") << quoted(cls) << ": {";
+    first_class = false;
+    bool first = true;
+    for (const auto & [det, res] : per_detector) {
+      const auto it = res.find(cls);
+      if (it == res.end()) {
+        continue;
+      }
+      const auto & r = it->second;
+      o << (first ? "" : ", ") << quoted(det) << ": {\"ap\": " << num(r.average_precision) << ", \"max_f1\": " <<
+        num(r.max_f1) << ", \"num_ground_truth\": " << r.num_ground_truth << ", \"num_detections\": " <<
+        r.num_detections << ", \"true_positives\": " << r.true_positives << "}";
+      first = false;
+    }
+    o << "}";
+  }
+  o << "}}";
+  return o.str();
+}
+
 }  // namespace mantis::detection

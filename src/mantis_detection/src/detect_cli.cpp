@@ -1,18 +1,404 @@
-// mantis-detect: detection tools. `eval` scores detections against ground truth (PASCAL VOC 2007
-// rules: IoU > 0.5, 11-point AP, maximum F1).
+// mantis-detect: detection tools.
+//   dataset  simulated desk scenes through the real scanner and fusion code (DATASET_FORMAT.md)
+//   import   check an external dataset in the same JSON + PNG layout and summarise it
+//   eval     score detections against ground truth (PASCAL VOC 2007 rules: IoU > 0.5, 11-point
+//            AP, maximum F1)
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mantis_detection/dataset_io.hpp"
+#include "mantis_detection/cascade_detector.hpp"
 #include "mantis_detection/evaluation.hpp"
+#include "mantis_detection/model_set.hpp"
+#include "mantis_detection/scene_dataset.hpp"
+#include "mantis_detection/sim_dataset.hpp"
+
+namespace
+{
+
+using namespace mantis::detection;
+
+std::string command_line(int argc, char ** argv)
+{
+  std::string s = "mantis detect";
+  for (int i = 1; i < argc; ++i) {
+    s += " ";
+    s += argv[i];
+  }
+  return s;
+}
+
+int run_dataset(const std::string & definition, SimDatasetParams p, const std::string & out,
+  const std::string & cmd)
+{
+  SceneDatasetInfo info;
+  info.generator = kSimDeskGeneratorVersion;
+  info.command = cmd;
+  if (!definition.empty()) {
+    const DatasetDefinition d = load_dataset_definition(definition);
+    d.params.validate();
+    const int threads = p.threads;
+    p = d.params;
+    p.threads = threads;
+    info.definition = d.name;
+    info.description = d.description;
+  } else {
+    info.description = "simulated desk scenes, seed " + std::to_string(p.seed) + ", " +
+      std::to_string(p.scenes) + " scenes";
+  }
+  p.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  generate_sim_dataset(p, out, info, [&](int done, int total, double s) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "scene %d/%d: %.1f s (total %.0f s, about %.0f s left)\n", done, total, s, el,
+        el / done * (total - done));
+    });
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "wrote %d scenes to %s in %.1f s (%.2f s per scene)\n", p.scenes, out.c_str(), el,
+    el / p.scenes);
+  return 0;
+}
+
+int run_import(const std::string & folder, bool json)
+{
+  LoadOptions lo;
+  lo.scanner_depth = true;
+  lo.normals = true;
+  lo.plane_labels = true;
+  const SceneDataset ds = load_scene_dataset(folder, lo);
+  std::map<std::string, int> count;
+  std::map<std::string, int> difficult;
+  int with_depth = 0;
+  int with_floor = 0;
+  for (const auto & s : ds.scenes) {
+    with_depth += s.depth.empty() ? 0 : 1;
+    for (const auto & p : s.planes) {
+      if (p.is_floor) {
+        ++with_floor;
+        break;
+      }
+    }
+    for (const auto & l : s.labels) {
+      ++count[l.class_name];
+      difficult[l.class_name] += l.difficult ? 1 : 0;
+    }
+  }
+  if (json) {
+    std::ostringstream o;
+    o << "{\"scenes\": " << ds.scenes.size() << ", \"with_depth\": " << with_depth << ", \"with_floor\": " <<
+      with_floor << ", \"labels\": {";
+    bool first = true;
+    for (const auto & [c, n] : count) {
+      o << (first ? "" : ", ") << "\"" << c << "\": {\"count\": " << n << ", \"difficult\": " << difficult[c] << "}";
+      first = false;
+    }
+    o << "}}";
+    std::cout << o.str() << "\n";
+  } else {
+    std::printf("dataset %s: %zu scenes, %d with depth, %d with a floor plane\n", folder.c_str(),
+      ds.scenes.size(), with_depth, with_floor);
+    for (const auto & [c, n] : count) {
+      std::printf("  %-10s %5d labels (%d difficult)\n", c.c_str(), n, difficult[c]);
+    }
+    if (with_depth < static_cast<int>(ds.scenes.size())) {
+      std::printf("  note: scenes without depth_file can train and run only patch_2d\n");
+    }
+  }
+  return 0;
+}
+
+
+std::vector<std::string> split_list(const std::string & s)
+{
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) {
+      out.push_back(item);
+    }
+  }
+  return out;
+}
+
+using DetectorResults = std::vector<std::pair<std::string, std::map<std::string, ClassEvaluation>>>;
+
+/// Precision-recall curves of several detectors of one class on one plot (OpenCV drawing).
+void draw_pr(const std::string & path, const std::string & cls, const DetectorResults & results)
+{
+  const int w = 640;
+  const int h = 520;
+  const int x0 = 70;
+  const int y0 = 30;
+  const int pw = 540;
+  const int ph = 420;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int i = 0; i <= 10; ++i) {
+    const int gx = x0 + pw * i / 10;
+    const int gy = y0 + ph - ph * i / 10;
+    cv::line(img, {gx, y0}, {gx, y0 + ph}, cv::Scalar(225, 225, 225), 1);
+    cv::line(img, {x0, gy}, {x0 + pw, gy}, cv::Scalar(225, 225, 225), 1);
+    char t[16];
+    std::snprintf(t, sizeof(t), "%.1f", i / 10.0);
+    cv::putText(img, t, {gx - 10, y0 + ph + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, t, {x0 - 32, gy + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+  }
+  cv::rectangle(img, {x0, y0}, {x0 + pw, y0 + ph}, cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "recall", {x0 + pw / 2 - 20, h - 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "precision", {5, y0 - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "precision-recall: " + cls, {x0 + 150, y0 - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+    cv::Scalar(0, 0, 0), 1);
+  const cv::Scalar colours[] = {{200, 0, 0}, {0, 0, 220}, {0, 150, 0}, {0, 140, 255}, {140, 0, 140},
+    {120, 120, 0}, {90, 90, 90}};
+  int k = 0;
+  for (const auto & [det, res] : results) {
+    const auto it = res.find(cls);
+    if (it == res.end()) {
+      continue;
+    }
+    const cv::Scalar c = colours[k % 7];
+    std::vector<cv::Point> pts;
+    for (const auto & p : it->second.curve) {
+      pts.emplace_back(x0 + static_cast<int>(std::lround(p.recall * pw)),
+        y0 + ph - static_cast<int>(std::lround(p.precision * ph)));
+    }
+    if (pts.size() >= 2) {
+      cv::polylines(img, pts, false, c, 2, cv::LINE_AA);
+    }
+    if (k == 0) {
+      cv::rectangle(img, {x0 + 5, y0 + ph - 165}, {x0 + 300, y0 + ph - 165 + 20 * static_cast<int>(results.size()) + 8},
+        cv::Scalar(255, 255, 255), cv::FILLED);
+      cv::rectangle(img, {x0 + 5, y0 + ph - 165}, {x0 + 300, y0 + ph - 165 + 20 * static_cast<int>(results.size()) + 8},
+        cv::Scalar(160, 160, 160), 1);
+    }
+    char t[128];
+    std::snprintf(t, sizeof(t), "%s  AP %.3f  F1 %.3f", det.c_str(), it->second.average_precision, it->second.max_f1);
+    cv::line(img, {x0 + 10, y0 + ph - 150 + 20 * k}, {x0 + 40, y0 + ph - 150 + 20 * k}, c, 2);
+    cv::putText(img, t, {x0 + 48, y0 + ph - 146 + 20 * k}, cv::FONT_HERSHEY_SIMPLEX, 0.45, c, 1);
+    ++k;
+  }
+  if (!cv::imwrite(path, img)) {
+    throw std::runtime_error("cannot write '" + path + "'");
+  }
+}
+
+void print_table(const DetectorResults & results, const std::vector<std::string> & classes)
+{
+  std::printf("%-10s %-20s %8s %8s %6s %6s %6s\n", "class", "detector", "AP", "max F1", "GT", "dets", "TP");
+  for (const auto & cls : classes) {
+    for (const auto & [det, res] : results) {
+      const auto it = res.find(cls);
+      if (it == res.end()) {
+        continue;
+      }
+      const auto & r = it->second;
+      std::printf("%-10s %-20s %8.3f %8.3f %6d %6d %6d\n", cls.c_str(), det.c_str(), r.average_precision,
+        r.max_f1, r.num_ground_truth, r.num_detections, r.true_positives);
+    }
+  }
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct TrainOptions
+{
+  std::string dataset;
+  std::string out;
+  std::string classes = "mug,cup,stapler";
+  std::uint64_t seed = 1;
+  int max_scenes = 0;
+  std::string figures_definition;
+  std::uint64_t figures_seed = 0;
+  int figures_scenes = 0;
+};
+
+ModelTrainingParams training_params(const std::string & classes, std::uint64_t seed)
+{
+  ModelTrainingParams p;
+  p.classes = split_list(classes);
+  p.seed = seed;
+  return p;
+}
+
+/// Evaluates `models` on `scenes`, every detector; fills `results` in detector order.
+DetectorResults evaluate_models(const ModelSet & models, const std::vector<SceneRecord> & scenes)
+{
+  const auto gt = ground_truth_of(scenes);
+  DetectorResults results;
+  for (const auto & det : ModelSet::detector_names()) {
+    if (!models.has(det)) {
+      continue;
+    }
+    results.emplace_back(det, evaluate(detect_scenes(models, scenes, det), gt));
+  }
+  return results;
+}
+
+int run_train(const TrainOptions & o, const std::string & cmd)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  SceneDataset ds = load_scene_dataset(o.dataset);
+  if (o.max_scenes > 0 && static_cast<int>(ds.scenes.size()) > o.max_scenes) {
+    ds.scenes.resize(static_cast<std::size_t>(o.max_scenes));
+  }
+  std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s; training...\n", ds.scenes.size(), o.dataset.c_str(),
+    seconds_since(t0));
+  std::vector<ClassTrainingLog> log;
+  ModelSet models = ModelSet::train(ds.scenes, training_params(o.classes, o.seed), &log);
+  for (const auto & l : log) {
+    std::fprintf(stderr, "class %-8s %4d positives, %3d / %3d patches (2-D / 3-D), trained in %.1f s\n",
+      l.class_name.c_str(), l.positives, l.patches_2d, l.patches_3d, l.seconds);
+  }
+  auto & man = models.manifest();
+  man.command = cmd;
+  man.dataset = o.dataset;
+  man.dataset_definition = ds.info.definition;
+  if (!o.figures_definition.empty()) {
+    DatasetDefinition def = load_dataset_definition(o.figures_definition);
+    def.params.seed = o.figures_seed;
+    def.params.scenes = o.figures_scenes;
+    std::fprintf(stderr, "generating the %d-scene figure set (definition %s, seed %llu)...\n", o.figures_scenes,
+      def.name.c_str(), static_cast<unsigned long long>(o.figures_seed));
+    std::vector<SceneRecord> scenes;
+    for (int i = 0; i < def.params.scenes; ++i) {
+      scenes.push_back(generate_sim_scene(def.params, i));
+    }
+    const auto res = evaluate_models(models, scenes);
+    man.figures_scene_set = "definition " + def.name + " with seed " + std::to_string(o.figures_seed) + " and " +
+      std::to_string(o.figures_scenes) + " scenes (mantis detect dataset --definition " + o.figures_definition +
+      " --seed/--scenes overridden)";
+    man.figures_definition_file = o.figures_definition;
+    man.figures_seed = o.figures_seed;
+    man.figures_scenes = o.figures_scenes;
+    man.figures_frames = def.params.frames;
+    man.figures_world_offices = def.params.world_offices;
+    man.figures.clear();
+    for (const auto & [det, r] : res) {
+      for (const auto & [cls, e] : r) {
+        man.figures.push_back(ManifestFigure{cls, det, e.average_precision, e.max_f1});
+      }
+    }
+    print_table(res, models.classes());
+  }
+  models.save(o.out);
+  std::fprintf(stderr, "wrote %s (total %.1f s)\n", o.out.c_str(), seconds_since(t0));
+  return 0;
+}
+
+struct EvalOptions
+{
+  std::string dataset;
+  std::string models;
+  int folds = 5;
+  bool json = false;
+  std::string pr_out;
+  std::string classes = "mug,cup,stapler";
+  std::uint64_t seed = 1;
+  bool cascades = true;
+  int max_scenes = 0;
+};
+
+int run_eval_dataset(const EvalOptions & o)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  LoadOptions lo;
+  lo.reflectance = o.cascades && o.models.empty();
+  SceneDataset ds = load_scene_dataset(o.dataset, lo);
+  if (o.max_scenes > 0 && static_cast<int>(ds.scenes.size()) > o.max_scenes) {
+    ds.scenes.resize(static_cast<std::size_t>(o.max_scenes));
+  }
+  std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s\n", ds.scenes.size(), o.dataset.c_str(), seconds_since(t0));
+  const auto classes = split_list(o.classes);
+  std::map<std::string, std::vector<Detection>> dets;  // by detector
+  if (!o.models.empty()) {
+    const ModelSet models = ModelSet::load(o.models);
+    for (const auto & det : ModelSet::detector_names()) {
+      if (models.has(det)) {
+        dets[det] = detect_scenes(models, ds.scenes, det);
+      }
+    }
+  } else {
+    if (o.folds < 2 || o.folds > static_cast<int>(ds.scenes.size())) {
+      throw std::invalid_argument("--folds must be in 2..number of scenes (" + std::to_string(ds.scenes.size()) + ")");
+    }
+    for (int f = 0; f < o.folds; ++f) {
+      std::vector<SceneRecord> train;
+      std::vector<SceneRecord> test;
+      for (std::size_t i = 0; i < ds.scenes.size(); ++i) {
+        (static_cast<int>(i % static_cast<std::size_t>(o.folds)) == f ? test : train).push_back(ds.scenes[i]);
+      }
+      const auto tf = std::chrono::steady_clock::now();
+      const ModelSet models = ModelSet::train(train, training_params(o.classes, o.seed));
+      const double train_s = seconds_since(tf);
+      for (const auto & det : ModelSet::detector_names()) {
+        const auto d = detect_scenes(models, test, det);
+        dets[det].insert(dets[det].end(), d.begin(), d.end());
+      }
+      double cascade_s = 0.0;
+      if (o.cascades) {
+        const auto tc = std::chrono::steady_clock::now();
+        for (const auto & cls : classes) {
+          for (const auto & [name, d] : cascade_detections(train, test, cls, o.seed)) {
+            dets[name].insert(dets[name].end(), d.begin(), d.end());
+          }
+        }
+        cascade_s = seconds_since(tc);
+      }
+      std::fprintf(stderr, "fold %d/%d: trained on %zu scenes in %.1f s, cascades %.1f s, tested on %zu (total %.0f s)\n",
+        f + 1, o.folds, train.size(), train_s, cascade_s, test.size(), seconds_since(t0));
+    }
+  }
+  const auto gt = ground_truth_of(ds.scenes);
+  DetectorResults results;
+  const std::vector<std::string> order{"patch_2d", "patch_3d", "features_3d", "combined", "cascade_depth",
+    "cascade_reflectance", "cascade_combined"};
+  for (const auto & det : order) {
+    const auto it = dets.find(det);
+    if (it == dets.end()) {
+      continue;
+    }
+    auto r = evaluate(it->second, gt);
+    for (auto k = r.begin(); k != r.end();) {
+      k = std::find(classes.begin(), classes.end(), k->first) == classes.end() ? r.erase(k) : std::next(k);
+    }
+    results.emplace_back(det, std::move(r));
+  }
+  if (!o.pr_out.empty()) {
+    std::filesystem::create_directories(o.pr_out);
+    for (const auto & cls : classes) {
+      DetectorResults patch(results.begin(), results.begin() + std::min<std::size_t>(4, results.size()));
+      const std::string path = (std::filesystem::path(o.pr_out) / ("pr_" + cls + ".png")).string();
+      draw_pr(path, cls, patch);
+      std::fprintf(stderr, "wrote %s\n", path.c_str());
+    }
+  }
+  if (o.json) {
+    std::cout << evaluations_to_json(results) << "\n";
+  } else {
+    print_table(results, classes);
+  }
+  std::fprintf(stderr, "evaluation took %.1f s\n", seconds_since(t0));
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char ** argv)
 {
-  using namespace mantis::detection;
   CLI::App app{"Mantis object detection tools (see src/mantis_detection/DATASET_FORMAT.md for file formats)"};
   app.require_subcommand(1);
 
@@ -25,17 +411,95 @@ int main(int argc, char ** argv)
   bool json = false;
   double iou_threshold = 0.5;
   double max_occlusion = 1.0;
-  eval->add_option("--detections", det_path, "detections JSON file")->required()->check(CLI::ExistingFile);
-  eval->add_option("--ground-truth", gt_path, "ground-truth JSON file")->required()->check(CLI::ExistingFile);
+  EvalOptions eo;
+  auto * det_opt = eval->add_option("--detections", det_path, "detections JSON file (with --ground-truth)")
+    ->check(CLI::ExistingFile);
+  auto * gt_opt = eval->add_option("--ground-truth", gt_path, "ground-truth JSON file (with --detections)")
+    ->check(CLI::ExistingFile);
+  auto * ds_opt = eval->add_option("--dataset", eo.dataset,
+    "scene dataset folder: k-fold cross-validation over scenes (every detector trained per fold), or with "
+    "--models scoring of already-trained models");
+  det_opt->needs(gt_opt);
+  gt_opt->needs(det_opt);
+  det_opt->excludes(ds_opt);
+  eval->add_option("--models", eo.models, "model directory (manifest.yaml) to score on --dataset without training")
+    ->needs(ds_opt);
+  eval->add_option("--folds", eo.folds, "cross-validation folds (scene i is in fold i mod folds)")->capture_default_str();
+  eval->add_option("--pr-out", eo.pr_out, "folder for precision-recall plots pr_CLASS.png (2-D vs 3-D)");
+  eval->add_option("--classes", eo.classes, "comma-separated classes")->capture_default_str();
+  eval->add_option("--seed", eo.seed, "training seed")->capture_default_str();
+  eval->add_option("--max-scenes", eo.max_scenes, "use only the first N scenes (0 = all)")->capture_default_str();
+  bool no_cascades = false;
+  eval->add_flag("--no-cascades", no_cascades, "skip the Haar cascades (cross-validation only)");
   eval->add_option("--name", name, "detector name used as key in the JSON output")->capture_default_str();
   eval->add_option("--iou", iou_threshold, "IoU a match must exceed")->capture_default_str();
   eval->add_option("--max-occlusion", max_occlusion,
     "annotations with occlusion above this are ignored (neither missed nor matched)")->capture_default_str();
   eval->add_flag("--json", json, "print one JSON object {\"classes\": {CLASS: {NAME: {\"ap\", \"max_f1\"}}}}");
 
+  auto * dataset = app.add_subcommand("dataset",
+    "Generate simulated cluttered desk scenes: each scene is a generated office world, a desk scan "
+    "pose, a simulated laser sweep processed by the real scanner code and fused (MRF depth, normals, "
+    "planes) as the pipeline does; saves colour, scanner depth, MRF depth, normals, planes and labels "
+    "(DATASET_FORMAT.md). Progress on stderr.");
+  SimDatasetParams sp;
+  std::string out;
+  std::string definition;
+  dataset->add_option("--out", out, "output folder (created)")->required();
+  dataset->add_option("--definition", definition,
+    "frozen dataset definition YAML (config/datasets/*.yaml); overrides --scenes/--seed/--frames/--world-offices")
+    ->check(CLI::ExistingFile);
+  dataset->add_option("--scenes", sp.scenes, "number of scenes")->capture_default_str()->check(CLI::PositiveNumber);
+  dataset->add_option("--seed", sp.seed, "first scene seed (scene k uses seed + k)")->capture_default_str();
+  dataset->add_option("--world-offices", sp.world_offices, "offices per generated world")->capture_default_str();
+  dataset->add_option("--frames", sp.frames, "laser frames per sweep")->capture_default_str();
+  dataset->add_option("--threads", sp.threads, "worker threads of renderer and scanner")->capture_default_str();
+
+  auto * import = app.add_subcommand("import",
+    "Check an external labelled RGB-D dataset in the JSON + PNG layout of DATASET_FORMAT.md (dataset.json, "
+    "colour PNG, 16-bit depth PNG in mm, intrinsics, optional planes) and print a summary; errors name "
+    "the file, entry and field");
+  std::string import_dir;
+  bool import_json = false;
+  import->add_option("--dataset", import_dir, "dataset folder holding dataset.json")->required();
+  import->add_flag("--json", import_json, "print one JSON object");
+
+  auto * train = app.add_subcommand("train",
+    "Train every detector (patch_2d, patch_3d, features_3d, combined) for each class on a scene dataset and "
+    "write a model directory (manifest.yaml + one YAML per class and detector). With --figures-definition, "
+    "also regenerates a small fixed scene set and records the models' figures on it in the manifest.");
+  TrainOptions to;
+  train->add_option("--dataset", to.dataset, "scene dataset folder")->required();
+  train->add_option("--out", to.out, "model directory to write")->required();
+  train->add_option("--classes", to.classes, "comma-separated classes")->capture_default_str();
+  train->add_option("--seed", to.seed, "training seed")->capture_default_str();
+  train->add_option("--max-scenes", to.max_scenes, "train on the first N scenes only (0 = all)")->capture_default_str();
+  auto * fd = train->add_option("--figures-definition", to.figures_definition,
+    "dataset definition whose generator settings make the manifest's figure scene set")->check(CLI::ExistingFile);
+  train->add_option("--figures-seed", to.figures_seed, "first seed of the figure scene set")->needs(fd);
+  train->add_option("--figures-scenes", to.figures_scenes, "scenes in the figure scene set")->needs(fd);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (*dataset) {
+      return run_dataset(definition, sp, out, command_line(argc, argv));
+    }
+    if (*import) {
+      return run_import(import_dir, import_json);
+    }
+    if (*train) {
+      return run_train(to, command_line(argc, argv));
+    }
+    if (*eval && !eo.dataset.empty()) {
+      eo.json = json;
+      eo.cascades = !no_cascades;
+      return run_eval_dataset(eo);
+    }
+    if (*eval && det_path.empty()) {
+      std::cerr << "mantis-detect eval: give --detections and --ground-truth, or --dataset\n";
+      return 2;
+    }
     if (*eval) {
       const auto gt = load_ground_truth(gt_path, max_occlusion);
       const auto dets = load_detections(det_path);
@@ -55,6 +519,9 @@ int main(int argc, char ** argv)
   } catch (const std::invalid_argument & e) {
     std::cerr << "mantis-detect: " << e.what() << "\n";
     return 2;
+  } catch (const std::runtime_error & e) {
+    std::cerr << "mantis-detect: " << e.what() << "\n";
+    return 1;
   }
   return 0;
 }

@@ -165,7 +165,8 @@ double interpolated_ap_11(const std::vector<PrPoint> & curve)
 }
 
 std::vector<std::size_t> non_maximum_suppression(
-  const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold)
+  const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold,
+  std::size_t max_kept)
 {
   if (boxes.size() != scores.size()) {
     throw std::invalid_argument(
@@ -188,6 +189,9 @@ std::vector<std::size_t> non_maximum_suppression(
     }
     if (keep) {
       kept.push_back(i);
+      if (kept.size() >= max_kept) {
+        break;
+      }
     }
   }
   return kept;

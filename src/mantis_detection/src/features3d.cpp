@@ -6,6 +6,7 @@
 #include <string>
 
 #include <Eigen/Dense>
+#include <yaml-cpp/yaml.h>
 
 namespace mantis::detection
 {
@@ -168,6 +169,76 @@ double LogisticRegression::decision(const Eigen::VectorXd & x) const
 double LogisticRegression::probability(const Eigen::VectorXd & x) const
 {
   return 1.0 / (1.0 + std::exp(-decision(x)));
+}
+
+std::string LogisticRegression::to_yaml() const
+{
+  YAML::Emitter o;
+  o.SetDoublePrecision(17);
+  auto seq = [&o](const Eigen::VectorXd & v) {
+      o << YAML::Flow << YAML::BeginSeq;
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        o << v[i];
+      }
+      o << YAML::EndSeq;
+    };
+  o << YAML::BeginMap;
+  o << YAML::Key << "format" << YAML::Value << "mantis_logistic/1";
+  o << YAML::Key << "mean" << YAML::Value;
+  seq(mean_);
+  o << YAML::Key << "scale" << YAML::Value;
+  seq(scale_);
+  o << YAML::Key << "weights" << YAML::Value;
+  seq(w_);
+  o << YAML::Key << "bias" << YAML::Value << b_;
+  o << YAML::EndMap;
+  return std::string(o.c_str()) + "\n";
+}
+
+LogisticRegression LogisticRegression::from_yaml(const std::string & text)
+{
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception & e) {
+    throw std::invalid_argument(std::string("logistic model: not valid YAML: ") + e.what());
+  }
+  if (!root["format"] || root["format"].as<std::string>() != "mantis_logistic/1") {
+    throw std::invalid_argument("logistic model: 'format' must be mantis_logistic/1");
+  }
+  auto vec = [&root](const char * key) {
+      if (!root[key] || !root[key].IsSequence()) {
+        throw std::invalid_argument(std::string("logistic model: missing list '") + key + "'");
+      }
+      Eigen::VectorXd v(static_cast<Eigen::Index>(root[key].size()));
+      try {
+        for (std::size_t i = 0; i < root[key].size(); ++i) {
+          v[static_cast<Eigen::Index>(i)] = root[key][i].as<double>();
+        }
+      } catch (const YAML::Exception &) {
+        throw std::invalid_argument(std::string("logistic model: '") + key + "' must hold numbers");
+      }
+      return v;
+    };
+  LogisticRegression m;
+  m.mean_ = vec("mean");
+  m.scale_ = vec("scale");
+  m.w_ = vec("weights");
+  if (m.mean_.size() != m.w_.size() || m.scale_.size() != m.w_.size() || m.w_.size() == 0) {
+    throw std::invalid_argument("logistic model: 'mean', 'scale' and 'weights' must have the same non-zero length");
+  }
+  if ((m.scale_.array() <= 0.0).any()) {
+    throw std::invalid_argument("logistic model: 'scale' entries must be > 0");
+  }
+  if (!root["bias"]) {
+    throw std::invalid_argument("logistic model: missing field 'bias'");
+  }
+  try {
+    m.b_ = root["bias"].as<double>();
+  } catch (const YAML::Exception &) {
+    throw std::invalid_argument("logistic model: 'bias' must be a number");
+  }
+  return m;
 }
 
 Eigen::VectorXd combine_features(double score_2d, const Eigen::VectorXd & features_3d)

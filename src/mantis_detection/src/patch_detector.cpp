@@ -25,7 +25,7 @@ void validate(const PatchDetectorParams & p)
     fail("window must be at least 8x8");
   }
   if (p.jitter_copies < 0 || p.negatives_per_image < 1 || p.hard_negative_rounds < 0 ||
-    p.hard_negatives_per_image < 0)
+    p.hard_negatives_per_image < 0 || p.max_mining_images < 0)
   {
     fail("jitter_copies/hard_negative_rounds/hard_negatives_per_image must be >= 0, negatives_per_image >= 1");
   }
@@ -309,7 +309,10 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     // Mining looks at the top-scoring false positives whatever their score.
     PatchDetector miner = det;
     miner.params_.score_threshold = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::size_t n_mine = params.max_mining_images > 0 ?
+      std::min(images.size(), static_cast<std::size_t>(params.max_mining_images)) : images.size();
+    for (std::size_t j = 0; j < n_mine; ++j) {
+      const std::size_t i = j * images.size() / n_mine;
       const auto dets = miner.detect(images[i].image, images[i].depth, images[i].fx, images[i].fy);
       int added = 0;
       for (const auto & d : dets) {  // best first
@@ -397,7 +400,8 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
       }
     }
   }
-  const auto kept = non_maximum_suppression(boxes, scores, params_.nms_iou);
+  const auto kept = non_maximum_suppression(boxes, scores, params_.nms_iou,
+    static_cast<std::size_t>(params_.max_detections));
   std::vector<Detection> out;
   for (std::size_t k : kept) {
     if (static_cast<int>(out.size()) >= params_.max_detections) {

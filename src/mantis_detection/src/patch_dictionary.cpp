@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace mantis::detection
@@ -192,35 +195,81 @@ PatchDictionary build_dictionary(
   return dict;
 }
 
-cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, double min_depth_std,
+namespace
+{
+
+/// What every template on one channel image shares: the (filled) image, its integral images and,
+/// for depth, the quantised image and its median filters per template side.
+struct ChannelPrep
+{
+  cv::Mat img;
+  cv::Mat sum;
+  cv::Mat sqsum;
+  double dmin = 0.0;
+  double step = 1.0;
+  cv::Mat q;
+  std::map<int, cv::Mat> medians;  ///< side -> median-filtered q
+
+  ChannelPrep(const cv::Mat & image, Channel channel, const std::vector<int> & sides)
+  {
+    img = channel == Channel::kDepth ? fill_missing(image) : image;
+    cv::integral(img, sum, sqsum, CV_64F, CV_64F);
+    if (channel == Channel::kDepth) {
+      double dmax = 0.0;
+      cv::minMaxLoc(img, &dmin, &dmax);
+      step = std::max((dmax - dmin) / 255.0, 1e-9);
+      img.convertTo(q, CV_8U, 1.0 / step, -dmin / step);
+      for (int side : sides) {
+        if (medians.count(side) == 0) {
+          cv::medianBlur(q, medians[side], side);
+        }
+      }
+    }
+  }
+};
+
+/// Correlation sum_ij t(i, j) img(y + i, x + j) over valid positions (direct filtering; no DFT for
+/// these small templates).
+cv::Mat correlate_valid(const cv::Mat & img, const cv::Mat & t)
+{
+  cv::Mat full;
+  cv::filter2D(img, full, CV_32F, t, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
+  return full(cv::Rect(0, 0, img.cols - t.cols + 1, img.rows - t.rows + 1));
+}
+
+cv::Mat ncc_prepared(const ChannelPrep & prep, const cv::Mat & templ, Channel channel, double min_depth_std,
   DepthMedian median)
 {
-  if (image.type() != CV_32FC1 || templ.type() != CV_32FC1) {
-    throw std::invalid_argument("ncc_map: image and template must be CV_32FC1");
-  }
-  if (templ.cols > image.cols || templ.rows > image.rows) {
-    throw std::invalid_argument("ncc_map: template larger than image");
-  }
-  cv::Mat result;
+  const cv::Mat & img = prep.img;
+  const double n = static_cast<double>(templ.total());
+  cv::Mat result(img.rows - templ.rows + 1, img.cols - templ.cols + 1, CV_32F);
+  auto box_sums = [&](int x, int y, double & s, double & s2) {
+      const int x1 = x + templ.cols;
+      const int y1 = y + templ.rows;
+      s = prep.sum.at<double>(y1, x1) - prep.sum.at<double>(y, x1) - prep.sum.at<double>(y1, x) +
+        prep.sum.at<double>(y, x);
+      s2 = prep.sqsum.at<double>(y1, x1) - prep.sqsum.at<double>(y, x1) - prep.sqsum.at<double>(y1, x) +
+        prep.sqsum.at<double>(y, x);
+    };
   if (channel != Channel::kDepth) {
-    cv::matchTemplate(image, templ, result, cv::TM_CCOEFF_NORMED);
-    // Flat image patches have no defined correlation; OpenCV reports them as +-1 or 0.
-    cv::Mat sum;
-    cv::Mat sqsum;
-    cv::integral(image, sum, sqsum, CV_64F, CV_64F);
-    const double n = static_cast<double>(templ.total());
+    // Mean-normalised cross-correlation (= OpenCV TM_CCOEFF_NORMED): with t0 = t - mean(t),
+    // sum t0 * w = sum t0 * (w - mean(w)); 0 where the image patch is flat.
+    const cv::Mat t0 = templ - cv::mean(templ)[0];
+    const double t_norm = std::sqrt(t0.dot(t0));
+    const cv::Mat cross = correlate_valid(img, t0);
     for (int y = 0; y < result.rows; ++y) {
       float * r = result.ptr<float>(y);
+      const float * c = cross.ptr<float>(y);
       for (int x = 0; x < result.cols; ++x) {
-        const int x1 = x + templ.cols;
-        const int y1 = y + templ.rows;
-        const double s = sum.at<double>(y1, x1) - sum.at<double>(y, x1) - sum.at<double>(y1, x) +
-          sum.at<double>(y, x);
-        const double s2 = sqsum.at<double>(y1, x1) - sqsum.at<double>(y, x1) -
-          sqsum.at<double>(y1, x) + sqsum.at<double>(y, x);
-        if (s2 - s * s / n < 1e-10 * n) {
+        double s = 0.0;
+        double s2 = 0.0;
+        box_sums(x, y, s, s2);
+        const double wv = s2 - s * s / n;
+        if (wv < 1e-10 * n || t_norm <= 0.0) {
           r[x] = 0.0f;
+          continue;
         }
+        r[x] = static_cast<float>(std::clamp(c[x] / (t_norm * std::sqrt(wv)), -1.0, 1.0));
       }
     }
     return result;
@@ -228,44 +277,27 @@ cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, d
   if (templ.cols % 2 == 0 || templ.rows != templ.cols) {
     throw std::invalid_argument("ncc_map: depth templates must be square with an odd side");
   }
-  const cv::Mat img = fill_missing(image);
   std::vector<float> tv(templ.begin<float>(), templ.end<float>());
   const double tmed = median_of(tv);
-  cv::Mat t0 = templ - static_cast<float>(tmed);
+  const cv::Mat t0 = templ - static_cast<float>(tmed);
   const double t_sum = cv::sum(t0)[0];
   const double t_norm = std::sqrt(t0.dot(t0));
-  cv::Mat cross;
-  cv::matchTemplate(img, t0, cross, cv::TM_CCORR);
-  cv::Mat sum;
-  cv::Mat sqsum;
-  cv::integral(img, sum, sqsum, CV_64F, CV_64F);
-  double dmin = 0.0;
-  double dmax = 0.0;
-  cv::minMaxLoc(img, &dmin, &dmax);
-  const double step = std::max((dmax - dmin) / 255.0, 1e-9);
-  cv::Mat q;
-  img.convertTo(q, CV_8U, 1.0 / step, -dmin / step);
-  cv::Mat qmed;
-  cv::medianBlur(q, qmed, templ.cols);
+  const cv::Mat cross = correlate_valid(img, t0);
+  const cv::Mat & qmed = prep.medians.at(templ.cols);
   const int half = templ.cols / 2;
-  const double n = static_cast<double>(templ.total());
-  result.create(cross.size(), CV_32F);
   for (int y = 0; y < result.rows; ++y) {
     float * r = result.ptr<float>(y);
     const float * c = cross.ptr<float>(y);
     for (int x = 0; x < result.cols; ++x) {
-      const int x1 = x + templ.cols;
-      const int y1 = y + templ.rows;
-      const double s = sum.at<double>(y1, x1) - sum.at<double>(y, x1) - sum.at<double>(y1, x) +
-        sum.at<double>(y, x);
-      const double s2 = sqsum.at<double>(y1, x1) - sqsum.at<double>(y, x1) -
-        sqsum.at<double>(y1, x) + sqsum.at<double>(y, x);
+      double s = 0.0;
+      double s2 = 0.0;
+      box_sums(x, y, s, s2);
       const double var = s2 / n - (s / n) * (s / n);
       if (var < min_depth_std * min_depth_std || t_norm <= 0.0) {
         r[x] = 0.0f;
         continue;
       }
-      double m = dmin + step * qmed.at<std::uint8_t>(y + half, x + half);
+      double m = prep.dmin + prep.step * qmed.at<std::uint8_t>(y + half, x + half);
       if (median == DepthMedian::kExact) {
         const cv::Mat win = img(cv::Rect(x, y, templ.cols, templ.rows)).clone();
         m = median_of(std::vector<float>(win.begin<float>(), win.end<float>()));
@@ -276,6 +308,24 @@ cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, d
     }
   }
   return result;
+}
+
+}  // namespace
+
+cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, double min_depth_std,
+  DepthMedian median)
+{
+  if (image.type() != CV_32FC1 || templ.type() != CV_32FC1) {
+    throw std::invalid_argument("ncc_map: image and template must be CV_32FC1");
+  }
+  if (templ.cols > image.cols || templ.rows > image.rows) {
+    throw std::invalid_argument("ncc_map: template larger than image");
+  }
+  if (channel == Channel::kDepth && (templ.cols % 2 == 0 || templ.rows != templ.cols)) {
+    throw std::invalid_argument("ncc_map: depth templates must be square with an odd side");
+  }
+  const ChannelPrep prep(image, channel, {templ.cols});
+  return ncc_prepared(prep, templ, channel, min_depth_std, median);
 }
 
 double ncc_reference(const cv::Mat & image, const cv::Mat & templ, cv::Point top_left,
@@ -322,22 +372,32 @@ std::vector<cv::Mat> response_maps(const ChannelImages & channels, const PatchDi
 {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT,
     cv::Size(kNeighbourhood, kNeighbourhood));
-  std::vector<cv::Mat> maps;
-  maps.reserve(dict.entries.size());
+  // One preparation per channel the dictionary uses (integral images, depth medians per side).
+  std::map<int, std::vector<int>> sides;
   for (const auto & e : dict.entries) {
     const cv::Mat & img = channels.get(e.channel);
     if (img.empty()) {
       throw std::invalid_argument("response_maps: dictionary uses a channel the image lacks (depth)");
     }
-    if (img.cols < e.patch.cols || img.rows < e.patch.rows) {
-      maps.emplace_back();
-      continue;
-    }
-    cv::Mat raw = ncc_map(img, e.patch, e.channel);
-    cv::Mat dilated;
-    cv::dilate(raw, dilated, kernel);
-    maps.push_back(dilated);
+    sides[static_cast<int>(e.channel)].push_back(e.patch.cols);
   }
+  std::map<int, std::unique_ptr<ChannelPrep>> preps;
+  for (const auto & [c, sd] : sides) {
+    preps[c] = std::make_unique<ChannelPrep>(channels.get(static_cast<Channel>(c)), static_cast<Channel>(c), sd);
+  }
+  std::vector<cv::Mat> maps(dict.entries.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(dict.entries.size())), [&](const cv::Range & range) {
+      for (int k = range.start; k < range.end; ++k) {
+        const auto & e = dict.entries[static_cast<std::size_t>(k)];
+        const cv::Mat & img = channels.get(e.channel);
+        if (img.cols < e.patch.cols || img.rows < e.patch.rows) {
+          continue;
+        }
+        const cv::Mat raw = ncc_prepared(*preps.at(static_cast<int>(e.channel)), e.patch, e.channel, 0.003,
+          DepthMedian::kQuantised);
+        cv::dilate(raw, maps[static_cast<std::size_t>(k)], kernel);
+      }
+    });
   return maps;
 }
 

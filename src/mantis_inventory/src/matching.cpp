@@ -11,15 +11,6 @@
 namespace mantis_inventory
 {
 
-double iou(const Box & a, const Box & b)
-{
-  if (!(a.w > 0 && a.h > 0 && b.w > 0 && b.h > 0)) {return 0.0;}
-  const double ix = std::max(0.0, std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x));
-  const double iy = std::max(0.0, std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y));
-  const double inter = ix * iy;
-  return inter / (a.w * a.h + b.w * b.h - inter);
-}
-
 const char * to_string(Outcome o)
 {
   switch (o) {

@@ -32,4 +32,9 @@ std::string detections_to_json(const std::vector<Detection> & detections);
 std::string evaluation_to_json(const std::map<std::string, ClassEvaluation> & results,
   const std::string & detector_name);
 
+/// Several detectors (in the given order) in one object:
+/// {"classes": {"<class>": {"<detector>": {"ap": x, "max_f1": x, ...}, ...}}}
+std::string evaluations_to_json(
+  const std::vector<std::pair<std::string, std::map<std::string, ClassEvaluation>>> & per_detector);
+
 }  // namespace mantis::detection

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -87,8 +88,10 @@ std::map<std::string, ClassEvaluation> evaluate(
 double interpolated_ap_11(const std::vector<PrPoint> & curve);
 
 /// Greedy NMS: keeps the highest-scoring box, drops every remaining box whose IoU with a kept box
-/// exceeds iou_threshold. Returns kept indices in descending score order.
+/// exceeds iou_threshold. Returns kept indices in descending score order; stops once `max_kept`
+/// boxes are kept (the rest would all rank below them).
 std::vector<std::size_t> non_maximum_suppression(
-  const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold);
+  const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold,
+  std::size_t max_kept = std::numeric_limits<std::size_t>::max());
 
 }  // namespace mantis::detection

@@ -73,6 +73,12 @@ public:
   const Eigen::VectorXd & weights() const { return w_; }
   double bias() const { return b_; }
   int iterations() const { return iterations_; }
+  bool fitted() const { return w_.size() > 0; }
+
+  /// Model file text (YAML): mean, scale, weights, bias. from_yaml throws std::invalid_argument
+  /// naming the missing or malformed field.
+  std::string to_yaml() const;
+  static LogisticRegression from_yaml(const std::string & text);
 
 private:
   Eigen::VectorXd mean_;

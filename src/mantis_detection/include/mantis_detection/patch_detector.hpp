@@ -55,6 +55,9 @@ struct PatchDetectorParams
   int negatives_per_image = 30;
   int hard_negative_rounds = 1;
   int hard_negatives_per_image = 10;
+  /// Hard-negative mining runs the detector on at most this many training images (evenly spaced
+  /// through the list; 0 = all).
+  int max_mining_images = 0;
   int stride = 2;                      ///< pixels at each pyramid level
   double max_scale = 1.0;              ///< first pyramid level = image resized by this factor
   double min_scale = 0.7;

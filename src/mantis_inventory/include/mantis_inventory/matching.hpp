@@ -17,20 +17,15 @@
 
 #include <Eigen/Core>
 
+#include "mantis_detection/evaluation.hpp"
+
 namespace mantis_inventory
 {
 
-/// Axis-aligned box in pixels: top-left corner (x, y), width, height (COCO layout).
-struct Box
-{
-  double x = 0.0;
-  double y = 0.0;
-  double w = 0.0;
-  double h = 0.0;
-};
-
-/// Intersection over union; 0 when either box is empty.
-double iou(const Box & a, const Box & b);
+/// Axis-aligned box in pixels (COCO layout) and its intersection over union: the detection
+/// library's, so the survey scores boxes exactly as `mantis detect eval` does.
+using mantis::detection::Box;
+using mantis::detection::iou;
 
 /// A ground-truth object seen in one scan (evaluation data from the simulator).
 struct TruthObject

@@ -128,6 +128,20 @@ struct DeskSurvey::State
   std::shared_ptr<mantis::Publisher<mantis_msgs::msg::ObjectRecord>> record_pub;
   std::shared_ptr<mantis::TimerBase> timer;
 
+  /// Sends a request whose reply has `success` and `message`; the reply is kept for the
+  /// state machine unless a newer request superseded it.
+  template<class Client, class Request>
+  void send_request(Client & client, const Request & request)
+  {
+    client.async_send_request(request, [this, id = ++request_id](auto future) {
+        const auto res = future.get();
+        if (id != request_id) {return;}
+        reply_ok = res->success;
+        reply_message = res->message;
+        reply_ready = true;
+      });
+  }
+
   void enter(Phase p)
   {
     phase = p;
@@ -486,14 +500,7 @@ void DeskSurvey::tick()
         }
         s.enter(Phase::kTeleport);
         s.request_sent = true;
-        s.teleport->async_send_request(std_srvs::srv::Trigger::Request{},
-          [this, id = ++s.request_id](auto future) {
-            const auto res = future.get();
-            if (id != state_->request_id) {return;}
-            state_->reply_ok = res->success;
-            state_->reply_message = res->message;
-            state_->reply_ready = true;
-          });
+        s.send_request(*s.teleport, std_srvs::srv::Trigger::Request{});
         return;
       }
     case Phase::kTeleport: {
@@ -516,14 +523,7 @@ void DeskSurvey::tick()
         s.c.t_scan = system_ns();
         s.enter(Phase::kScan);
         s.request_sent = true;
-        s.scan->async_send_request(mantis_msgs::srv::Scan::Request{},
-          [this, id = ++s.request_id](auto future) {
-            const auto res = future.get();
-            if (id != state_->request_id) {return;}
-            state_->reply_ok = res->success;
-            state_->reply_message = res->message;
-            state_->reply_ready = true;
-          });
+        s.send_request(*s.scan, mantis_msgs::srv::Scan::Request{});
         return;
       }
     case Phase::kScan:

@@ -1,0 +1,128 @@
+// Copyright 2026 Mantis developers. Apache-2.0.
+#ifndef MANTIS_DETECTION__COMPONENTS__DETECTOR_NODE_HPP_
+#define MANTIS_DETECTION__COMPONENTS__DETECTOR_NODE_HPP_
+
+/// @file
+/// mantis_detection::DetectorNode — the trained detectors (mantis::detection::ModelSet) on the
+/// fused RGB-D scene of each scan. A thin adapter: message <-> cv::Mat, parameters; the
+/// detectors and the box geometry live in the plain library.
+///
+/// Subscribes (reliable, keep_last 2; intra-process zero-copy when composed):
+///   /camera/image_raw    sensor_msgs/msg/Image       rgb8, bgr8 or mono8
+///   /fusion/depth        sensor_msgs/msg/Image       32FC1 metres on the image raster, NaN = none
+///   /fusion/planes       mantis_msgs/msg/PlaneArray  dominant planes, floor_index
+///   /camera/camera_info  sensor_msgs/msg/CameraInfo  latest kept (intrinsics k)
+///   Image, depth and planes are paired by equal stamps (ExactTimeSynchronizer, queue 4); a scene
+///   complete before the first camera_info waits for it (the latest such scene is kept).
+/// Publishes (reliable, keep_last 10), header = the image's (stamp, camera_optical_frame):
+///   /detections          vision_msgs/msg/Detection2DArray  `detector`'s detections: bbox (centre,
+///                        size in pixels), results[0].hypothesis.class_id = class name,
+///                        .score = probability, id = index in this array; best first within
+///                        each class
+///   /detections_3d       vision_msgs/msg/Detection3DArray  the same detections with depth in the
+///                        box: bbox.center.position and bbox.size in the camera optical frame [m]
+///                        (see box_geometry.hpp), id = the index of the 2-D detection in
+///                        /detections; a box without depth is left out
+///   /detections_baseline vision_msgs/msg/Detection2DArray  `baseline_detector`'s detections of
+///                        the same scene (only when baseline_detector is not ""), published after
+///                        /detections and /detections_3d
+/// Parameters:
+///   models_dir        string    ""          model directory with manifest.yaml; "" = the installed
+///                                           share/mantis_detection/models, else the workspace's
+///                                           config/models
+///   detector          string    "combined"  patch_2d | patch_3d | features_3d | combined
+///   baseline_detector string    "patch_2d"  second detector for /detections_baseline; "" = none
+///   classes           string[]  []          classes to report ([] = every class of the manifest)
+///   min_probability   double    0.5         detections below are dropped, in [0, 1]
+///   depth_band_m      double    0.12        3-D extent: pixels within this of the median depth [m]
+///   up_in_camera      double[3] [0, -0.852, -0.523]  world up in the optical frame (as FusionNode)
+///   horizontal_tolerance_deg double 15      planes passed to the detectors as support candidates:
+///                                           the floor and those within this of horizontal (as the
+///                                           training scenes, mantis_fusion::find_support_surfaces)
+/// A missing or malformed model directory, an unknown detector or class makes the constructor
+/// throw (mantis::detection::ModelFileError naming the file and field, or std::invalid_argument
+/// naming the parameter), so a container reports a failed load and keeps running.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mantis_msgs/msg/plane_array.hpp"
+#include "mantis_runtime/node.hpp"
+#include "mantis_runtime/node_options.hpp"
+#include "mantis_runtime/synchronizer.hpp"
+#include "sensor_msgs/msg/camera_info.hpp"
+#include "sensor_msgs/msg/image.hpp"
+#include "vision_msgs/msg/detection2_d_array.hpp"
+#include "vision_msgs/msg/detection3_d_array.hpp"
+
+namespace mantis::detection
+{
+class ModelSet;
+}
+
+namespace mantis_detection
+{
+
+class DetectorNode : public mantis::Node
+{
+public:
+  struct Params
+  {
+    std::string models_dir;
+    std::string detector = "combined";
+    std::string baseline_detector = "patch_2d";
+    std::vector<std::string> classes;
+    double min_probability = 0.5;
+    double depth_band_m = 0.12;
+    std::vector<double> up_in_camera{0.0, -0.852, -0.523};
+    double horizontal_tolerance_deg = 15.0;
+  };
+
+  explicit DetectorNode(const mantis::NodeOptions & options);
+  ~DetectorNode() override;
+
+  /// Scenes processed so far.
+  uint64_t scenes() const {return scenes_;}
+  /// Wall time of the last scene's `detector` run (without the baseline) [s].
+  double last_detect_seconds() const {return last_detect_s_;}
+  const Params & params() const {return params_;}
+
+private:
+  using Image = sensor_msgs::msg::Image;
+  using PlaneArray = mantis_msgs::msg::PlaneArray;
+  Params declare_params();
+  void detect(const std::shared_ptr<const Image> & image, const std::shared_ptr<const Image> & depth,
+    const std::shared_ptr<const PlaneArray> & planes);
+
+  Params params_;
+  Eigen::Vector3d up_;
+  std::unique_ptr<mantis::detection::ModelSet> models_;
+  std::shared_ptr<const sensor_msgs::msg::CameraInfo> info_;
+  struct Pending
+  {
+    std::shared_ptr<const Image> image, depth;
+    std::shared_ptr<const PlaneArray> planes;
+  };
+  std::optional<Pending> pending_;  ///< a scene complete before the first camera_info
+  mantis::ExactTimeSynchronizer<Image, Image, PlaneArray> sync_{4};
+  std::shared_ptr<mantis::Subscription<Image>> image_sub_, depth_sub_;
+  std::shared_ptr<mantis::Subscription<PlaneArray>> planes_sub_;
+  std::shared_ptr<mantis::Subscription<sensor_msgs::msg::CameraInfo>> info_sub_;
+  std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection2DArray>> detections_pub_;
+  std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection3DArray>> detections_3d_pub_;
+  std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection2DArray>> baseline_pub_;
+  uint64_t scenes_ = 0;
+  double last_detect_s_ = 0.0;
+};
+
+/// The model directory used when the `models_dir` parameter is empty.
+std::string default_models_dir();
+
+}  // namespace mantis_detection
+
+#endif  // MANTIS_DETECTION__COMPONENTS__DETECTOR_NODE_HPP_
