@@ -28,6 +28,7 @@
 
 #include "config.hpp"
 #include "mantis_rmw/detail/endpoint_events.hpp"
+#include "mantis_rmw/detail/graph_dispatcher.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
 #include "mantis_rmw/security.hpp"
@@ -301,7 +302,7 @@ class ParticipantCore {
   // Separate from the constructor so that a listener firing during creation
   // sees a fully built object.
   void start_graph() {
-    graph_thread_ = std::thread([this] { graph_thread_main(); });
+    graph_.start();
     create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, &ParticipantCore::on_participants);
     create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSPUBLICATION, &ParticipantCore::on_publications);
     create_builtin_reader(DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, &ParticipantCore::on_subscriptions);
@@ -310,17 +311,10 @@ class ParticipantCore {
   ~ParticipantCore() {
     // Deletes the builtin readers too, waiting for their listeners.
     dds_delete(participant_);
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      stop_ = true;
-    }
-    queue_cv_.notify_all();
-    // Never the graph thread itself: ~CycloneParticipant removes the listener
+    // Never from the graph thread itself: ~CycloneParticipant removes the listener
     // before the participant's last writer or reader can release the core, so
     // no graph callback can run the destructor.
-    if (graph_thread_.joinable()) {
-      graph_thread_.join();
-    }
+    graph_.stop();
   }
 
   ParticipantCore(const ParticipantCore&) = delete;
@@ -348,33 +342,10 @@ class ParticipantCore {
   }
 
   void set_graph_listener(std::function<void(const GraphEvent&)> listener) {
-    std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
-    std::vector<GraphEvent> snapshot;
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      // Queued events are already reflected in known_, so the snapshot
-      // replaces them: nothing is seen twice or missed.
-      queue_.clear();
-      snapshot.reserve(known_.size());
-      for (const auto& [gid, ev] : known_) {
-        snapshot.push_back(ev);
-      }
-    }
-    listener_ = std::move(listener);
-    for (const auto& ev : snapshot) {
-      invoke_user_callback("graph listener", listener_, ev);
-    }
+    graph_.set_listener(std::move(listener));
   }
 
-  std::vector<GraphEvent> graph_snapshot() const {
-    std::lock_guard<std::mutex> state(state_mutex_);
-    std::vector<GraphEvent> out;
-    out.reserve(known_.size());
-    for (const auto& [gid, ev] : known_) {
-      out.push_back(ev);
-    }
-    return out;
-  }
+  std::vector<GraphEvent> graph_snapshot() const { return graph_.snapshot(); }
 
  private:
   using Handler = void (ParticipantCore::*)(dds_entity_t);
@@ -406,38 +377,10 @@ class ParticipantCore {
     on_builtin_data(r, builtin_args_.back().get());
   }
 
-  // Graph callbacks run on this thread, not on Cyclone's: a callback may then
-  // create or delete entities (which feeds the builtin readers again)
-  // without deadlocking against the listener that produced the event.
-  void graph_thread_main() {
-    for (;;) {
-      {
-        std::unique_lock<std::mutex> state(state_mutex_);
-        queue_cv_.wait(state, [this] { return stop_ || !queue_.empty(); });
-        if (stop_) {
-          return;
-        }
-      }
-      std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
-      std::deque<GraphEvent> batch;
-      {
-        std::lock_guard<std::mutex> state(state_mutex_);
-        if (stop_) {
-          return;
-        }
-        batch.swap(queue_);
-      }
-      for (const auto& ev : batch) {
-        invoke_user_callback("graph listener", listener_, ev);
-      }
-    }
-  }
-
   template <typename Sample, typename MakeEvent>
   void drain(dds_entity_t reader, EntityKind kind, MakeEvent make_event) {
-    bool queued = false;
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
+    // handles_ lives under the graph's lock: it is only touched here.
+    graph_.update([&](detail::GraphDispatcher::Changes& changes) {
       constexpr int kBatch = 32;
       for (;;) {
         void* samples[kBatch] = {};
@@ -452,25 +395,16 @@ class ParticipantCore {
           if (infos[i].valid_data && infos[i].instance_state == DDS_IST_ALIVE) {
             GraphEvent ev = make_event(*s);
             ev.kind = kind;
-            ev.alive = true;
             ev.own = ev.gid.same_participant(gid_);
             handles_[handle_key] = ev.gid;
-            known_[ev.gid] = ev;
-            queue_.push_back(std::move(ev));
-            queued = true;
+            changes.appeared(std::move(ev));
           } else if (infos[i].instance_state != DDS_IST_ALIVE) {
             Gid gid = to_gid(s->key);
             if (auto h = handles_.find(handle_key); h != handles_.end()) {
               gid = h->second;
               handles_.erase(h);
             }
-            if (auto k = known_.find(gid); k != known_.end()) {
-              GraphEvent ev = std::move(k->second);
-              known_.erase(k);
-              ev.alive = false;
-              queue_.push_back(std::move(ev));
-              queued = true;
-            }
+            changes.vanished(gid);
           }
         }
         dds_return_loan(reader, samples, n);
@@ -478,10 +412,7 @@ class ParticipantCore {
           break;
         }
       }
-    }
-    if (queued) {
-      queue_cv_.notify_one();
-    }
+    });
   }
 
   void on_participants(dds_entity_t reader) {
@@ -519,15 +450,8 @@ class ParticipantCore {
   Gid gid_;
   std::vector<std::unique_ptr<BuiltinArg>> builtin_args_;
 
-  std::mutex dispatch_mutex_;  // serialises graph callbacks; taken before state_mutex_
-  std::function<void(const GraphEvent&)> listener_;  // guarded by dispatch_mutex_
-  mutable std::mutex state_mutex_;  // guards known_, handles_, queue_, stop_
-  std::unordered_map<Gid, GraphEvent> known_;
-  std::deque<GraphEvent> queue_;  // changes not yet delivered to listener_
-  std::condition_variable queue_cv_;
-  bool stop_ = false;
-  std::thread graph_thread_;
-  std::map<std::pair<int, dds_instance_handle_t>, Gid> handles_;
+  detail::GraphDispatcher graph_{"mantis_rmw/cyclonedds"};
+  std::map<std::pair<int, dds_instance_handle_t>, Gid> handles_;  // under graph_'s lock
 };
 
 // ------------------------------------------------------------- endpoints

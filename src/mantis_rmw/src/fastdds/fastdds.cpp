@@ -54,6 +54,7 @@
 #include <netinet/in.h>
 
 #include "mantis_rmw/detail/endpoint_events.hpp"
+#include "mantis_rmw/detail/graph_dispatcher.hpp"
 #include "mantis_rmw/discovery.hpp"
 #include "mantis_rmw/middleware.hpp"
 #include "mantis_rmw/plugin.hpp"
@@ -373,7 +374,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
   }
 
   void start_graph() {
-    graph_thread_ = std::thread([this] { graph_thread_main(); });
+    graph_.start();
     GraphEvent self;
     self.kind = EntityKind::participant;
     self.gid = gid_;
@@ -384,14 +385,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
 
   ~ParticipantCore() override {
     participant_->set_listener(nullptr);
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      stop_ = true;
-    }
-    queue_cv_.notify_all();
-    if (graph_thread_.joinable()) {
-      graph_thread_.join();
-    }
+    graph_.stop();
     participant_->delete_contained_entities();
     factory_->delete_participant(participant_);
   }
@@ -462,60 +456,23 @@ class ParticipantCore final : public dds::DomainParticipantListener {
 
   // Own endpoints, recorded at creation and removal.
   void record(GraphEvent ev) {
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      ev.alive = true;
-      ev.own = ev.gid.same_participant(gid_);
-      if (known_.count(ev.gid) != 0) {
-        return;
+    ev.own = ev.gid.same_participant(gid_);
+    graph_.update([&](detail::GraphDispatcher::Changes& changes) {
+      if (changes.known().count(ev.gid) == 0) {
+        changes.appeared(std::move(ev));
       }
-      known_[ev.gid] = ev;
-      queue_.push_back(std::move(ev));
-    }
-    queue_cv_.notify_one();
+    });
   }
 
   void forget(const Gid& gid) {
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      auto k = known_.find(gid);
-      if (k == known_.end()) {
-        return;
-      }
-      GraphEvent ev = std::move(k->second);
-      known_.erase(k);
-      ev.alive = false;
-      queue_.push_back(std::move(ev));
-    }
-    queue_cv_.notify_one();
+    graph_.update([&](detail::GraphDispatcher::Changes& changes) { changes.vanished(gid); });
   }
 
   void set_graph_listener(std::function<void(const GraphEvent&)> listener) {
-    std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
-    std::vector<GraphEvent> snapshot;
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      queue_.clear();
-      snapshot.reserve(known_.size());
-      for (const auto& [gid, ev] : known_) {
-        snapshot.push_back(ev);
-      }
-    }
-    listener_ = std::move(listener);
-    for (const auto& ev : snapshot) {
-      invoke_user_callback("graph listener", listener_, ev);
-    }
+    graph_.set_listener(std::move(listener));
   }
 
-  std::vector<GraphEvent> graph_snapshot() const {
-    std::lock_guard<std::mutex> state(state_mutex_);
-    std::vector<GraphEvent> out;
-    out.reserve(known_.size());
-    for (const auto& [gid, ev] : known_) {
-      out.push_back(ev);
-    }
-    return out;
-  }
+  std::vector<GraphEvent> graph_snapshot() const { return graph_.snapshot(); }
 
   // ---- DomainParticipantListener (Fast DDS threads)
 
@@ -583,48 +540,9 @@ class ParticipantCore final : public dds::DomainParticipantListener {
 
   // A participant that goes takes its endpoints with it.
   void forget_participant(const Gid& participant) {
-    bool queued = false;
-    {
-      std::lock_guard<std::mutex> state(state_mutex_);
-      for (auto it = known_.begin(); it != known_.end();) {
-        if (it->first.same_participant(participant)) {
-          GraphEvent ev = std::move(it->second);
-          ev.alive = false;
-          queue_.push_back(std::move(ev));
-          it = known_.erase(it);
-          queued = true;
-        } else {
-          ++it;
-        }
-      }
-    }
-    if (queued) {
-      queue_cv_.notify_one();
-    }
-  }
-
-  void graph_thread_main() {
-    for (;;) {
-      {
-        std::unique_lock<std::mutex> state(state_mutex_);
-        queue_cv_.wait(state, [this] { return stop_ || !queue_.empty(); });
-        if (stop_) {
-          return;
-        }
-      }
-      std::lock_guard<std::mutex> dispatch(dispatch_mutex_);
-      std::deque<GraphEvent> batch;
-      {
-        std::lock_guard<std::mutex> state(state_mutex_);
-        if (stop_) {
-          return;
-        }
-        batch.swap(queue_);
-      }
-      for (const auto& ev : batch) {
-        invoke_user_callback("graph listener", listener_, ev);
-      }
-    }
+    graph_.update([&](detail::GraphDispatcher::Changes& changes) {
+      changes.participant_vanished(participant);
+    });
   }
 
   // Held so that the factory (and the Fast DDS resources it owns) outlives
@@ -645,14 +563,7 @@ class ParticipantCore final : public dds::DomainParticipantListener {
   mutable std::mutex ignore_local_mutex_;
   std::set<Gid> ignore_local_readers_;
 
-  std::mutex dispatch_mutex_;  // serialises graph callbacks; taken before state_mutex_
-  std::function<void(const GraphEvent&)> listener_;
-  mutable std::mutex state_mutex_;  // guards known_, queue_, stop_
-  std::unordered_map<Gid, GraphEvent> known_;
-  std::deque<GraphEvent> queue_;
-  std::condition_variable queue_cv_;
-  bool stop_ = false;
-  std::thread graph_thread_;
+  detail::GraphDispatcher graph_{"mantis_rmw/fastdds"};
 };
 
 // ------------------------------------------------------------- endpoints
