@@ -8,11 +8,17 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "json_support.hpp"
+
 namespace mantis::detection
 {
 
 namespace
 {
+
+using json::bad;
+using json::get;
+using json::quoted;
 
 YAML::Node load_file(const std::string & path)
 {
@@ -22,25 +28,6 @@ YAML::Node load_file(const std::string & path)
     throw std::invalid_argument("cannot open '" + path + "'");
   } catch (const YAML::Exception & e) {
     throw std::invalid_argument("'" + path + "' is not valid JSON: " + e.what());
-  }
-}
-
-[[noreturn]] void bad(const std::string & path, const std::string & where, const std::string & what)
-{
-  throw std::invalid_argument("'" + path + "' " + where + ": " + what);
-}
-
-template<typename T>
-T get(const YAML::Node & n, const char * key, const std::string & path, const std::string & where,
-  const char * expected)
-{
-  if (!n[key]) {
-    bad(path, where, std::string("missing field '") + key + "' (" + expected + ")");
-  }
-  try {
-    return n[key].as<T>();
-  } catch (const YAML::Exception &) {
-    bad(path, where, std::string("field '") + key + "' must be " + expected);
   }
 }
 
@@ -62,33 +49,7 @@ Box get_box(const YAML::Node & n, const std::string & path, const std::string & 
   return box;
 }
 
-std::string num(double v)
-{
-  if (!std::isfinite(v)) {
-    return "null";
-  }
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
-std::string quoted(const std::string & s)
-{
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
+std::string num(double v) {return json::number(v, 6);}
 
 }  // namespace
 

@@ -15,32 +15,19 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "json_support.hpp"
+
 namespace mantis::detection
 {
 
 namespace
 {
 
+using json::bad;
+using json::get;
+using json::quoted;
+
 namespace fs = std::filesystem;
-
-[[noreturn]] void bad(const std::string & path, const std::string & where, const std::string & what)
-{
-  throw std::invalid_argument("'" + path + "' " + where + ": " + what);
-}
-
-template<typename T>
-T get(const YAML::Node & n, const char * key, const std::string & path, const std::string & where,
-  const char * expected)
-{
-  if (!n[key]) {
-    bad(path, where, std::string("missing field '") + key + "' (" + expected + ")");
-  }
-  try {
-    return n[key].as<T>();
-  } catch (const YAML::Exception &) {
-    bad(path, where, std::string("field '") + key + "' must be " + expected);
-  }
-}
 
 template<typename T>
 T get_or(const YAML::Node & n, const char * key, T fallback, const std::string & path,
@@ -49,33 +36,7 @@ T get_or(const YAML::Node & n, const char * key, T fallback, const std::string &
   return n[key] ? get<T>(n, key, path, where, expected) : fallback;
 }
 
-std::string num(double v)
-{
-  if (!std::isfinite(v)) {
-    return "null";
-  }
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
-}
-
-std::string quoted(const std::string & s)
-{
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
+std::string num(double v) {return json::number(v, 9);}
 
 /// Reads an image file; `what` names the field in errors.
 cv::Mat read_image(const std::string & folder, const std::string & rel, const std::string & json,
