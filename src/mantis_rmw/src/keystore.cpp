@@ -18,45 +18,23 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "openssl_support.hpp"
+
 namespace mantis::rmw::keystore {
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct BioFree {
-  void operator()(BIO* b) const { BIO_free_all(b); }
-};
-struct KeyFree {
-  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
-};
-struct X509Free {
-  void operator()(X509* x) const { X509_free(x); }
-};
-struct Pkcs7Free {
-  void operator()(PKCS7* p) const { PKCS7_free(p); }
-};
-using BioPtr = std::unique_ptr<BIO, BioFree>;
-using KeyPtr = std::unique_ptr<EVP_PKEY, KeyFree>;
-using X509Ptr = std::unique_ptr<X509, X509Free>;
-using Pkcs7Ptr = std::unique_ptr<PKCS7, Pkcs7Free>;
+using openssl::BioPtr;
+using openssl::KeyPtr;
+using openssl::Pkcs7Ptr;
+using openssl::X509Ptr;
 
-// The OpenSSL error queue as text, emptied.
-std::string ssl_errors() {
-  std::string out;
-  unsigned long e = 0;
-  while ((e = ERR_get_error()) != 0) {
-    char buf[256];
-    ERR_error_string_n(e, buf, sizeof buf);
-    if (!out.empty()) {
-      out += "; ";
-    }
-    out += buf;
-  }
-  return out.empty() ? "no OpenSSL error reported" : out;
+[[noreturn]] void fail(const std::string& what) {
+  const std::string errors = openssl::ssl_errors();
+  throw std::runtime_error(what + ": " + (errors.empty() ? "no OpenSSL error reported" : errors));
 }
-
-[[noreturn]] void fail(const std::string& what) { throw std::runtime_error(what + ": " + ssl_errors()); }
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "openssl_support.hpp"
+
 namespace mantis::rmw {
 
 namespace fs = std::filesystem;
@@ -38,35 +40,9 @@ std::string security_env(const std::string& name, std::string* used = nullptr) {
   return {};
 }
 
-std::string ssl_errors() {
-  std::string out;
-  unsigned long e = 0;
-  while ((e = ERR_get_error()) != 0) {
-    char buf[256];
-    ERR_error_string_n(e, buf, sizeof buf);
-    out += out.empty() ? "" : "; ";
-    out += buf;
-  }
-  return out;
-}
-
-struct BioFree {
-  void operator()(BIO* b) const { BIO_free_all(b); }
-};
-struct X509Free {
-  void operator()(X509* x) const { X509_free(x); }
-};
-struct KeyFree {
-  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
-};
-struct StoreFree {
-  void operator()(X509_STORE* s) const { X509_STORE_free(s); }
-};
-struct Pkcs7Free {
-  void operator()(PKCS7* p) const { PKCS7_free(p); }
-};
-using BioPtr = std::unique_ptr<BIO, BioFree>;
-using X509Ptr = std::unique_ptr<X509, X509Free>;
+using openssl::BioPtr;
+using openssl::ssl_errors;
+using openssl::X509Ptr;
 
 BioPtr open_file(const std::string& path) {
   BioPtr b(BIO_new_file(path.c_str(), "r"));
@@ -117,12 +93,12 @@ void check_signed_by(X509* cert, const std::string& cert_path, X509* ca, const s
 void check_document(const std::string& p7s, X509* permissions_ca, const std::string& ca_path) {
   BioPtr b = open_file(p7s);
   BIO* content = nullptr;
-  std::unique_ptr<PKCS7, Pkcs7Free> p7(SMIME_read_PKCS7(b.get(), &content));
+  openssl::Pkcs7Ptr p7(SMIME_read_PKCS7(b.get(), &content));
   BioPtr content_owner(content);
   if (!p7) {
     throw std::runtime_error("DDS Security: '" + p7s + "' is not an S/MIME signed document: " + ssl_errors());
   }
-  std::unique_ptr<X509_STORE, StoreFree> store(X509_STORE_new());
+  openssl::StorePtr store(X509_STORE_new());
   X509_STORE_add_cert(store.get(), permissions_ca);
   BioPtr out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1) {
@@ -209,7 +185,7 @@ void verify_security_files(const SecurityFiles& f) {
   check_time(cert.get(), f.certificate);
   check_signed_by(cert.get(), f.certificate, ca.get(), f.identity_ca);
   BioPtr kb = open_file(f.private_key);
-  std::unique_ptr<EVP_PKEY, KeyFree> key(PEM_read_bio_PrivateKey(kb.get(), nullptr, nullptr, nullptr));
+  openssl::KeyPtr key(PEM_read_bio_PrivateKey(kb.get(), nullptr, nullptr, nullptr));
   if (!key) {
     throw std::runtime_error("DDS Security: '" + f.private_key + "' is not an unencrypted PEM private key: " +
                              ssl_errors());
