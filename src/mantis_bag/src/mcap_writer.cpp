@@ -118,6 +118,22 @@ struct McapWriter::Impl
     return id < channel_present.size() && channel_present[id];
   }
   void write_message_indexes(ChunkIndex * ci);
+  /// A message of the current chunk at `offset` in it: message index and statistics.
+  void account_message(std::uint16_t channel_id, std::uint64_t log_time, std::uint64_t offset)
+  {
+    auto & idx = index_by_channel[channel_id];
+    if (idx.empty()) {chunk_channels.push_back(channel_id);}
+    idx.emplace_back(log_time, offset);
+    if (stats.message_count == 0) {
+      stats.message_start_time = log_time;
+      stats.message_end_time = log_time;
+    } else {
+      stats.message_start_time = std::min(stats.message_start_time, log_time);
+      stats.message_end_time = std::max(stats.message_end_time, log_time);
+    }
+    ++stats.message_count;
+    ++stats.channel_message_counts[channel_id];
+  }
   std::vector<std::byte> scratch;
 
   void write_record(const std::vector<std::byte> & rec) {out.write(rec.data(), rec.size());}
@@ -259,21 +275,7 @@ Status McapWriter::write_chunk_record(
     ci.compressed_size = info.compressed_size;
     ci.uncompressed_size = info.uncompressed_size;
     d.out.write(record.data(), record.size());
-    for (const auto & m : info.messages) {
-      auto & idx = d.index_by_channel[m.channel_id];
-      if (idx.empty()) {d.chunk_channels.push_back(m.channel_id);}
-      idx.emplace_back(m.log_time, m.offset);
-      auto & st = d.stats;
-      if (st.message_count == 0) {
-        st.message_start_time = m.log_time;
-        st.message_end_time = m.log_time;
-      } else {
-        st.message_start_time = std::min(st.message_start_time, m.log_time);
-        st.message_end_time = std::max(st.message_end_time, m.log_time);
-      }
-      ++st.message_count;
-      ++st.channel_message_counts[m.channel_id];
-    }
+    for (const auto & m : info.messages) {d.account_message(m.channel_id, m.log_time, m.offset);}
     d.write_message_indexes(&ci);
     d.chunk_indexes.push_back(std::move(ci));
     ++d.stats.chunk_count;
@@ -329,22 +331,9 @@ Status McapWriter::Impl::write(const MessageRecord & m, const std::shared_ptr<co
       if (d.options.enable_crcs) {d.chunk_crc = detail::crc32_update(d.chunk_crc, p, rec_size);}
     }
 
-    auto & idx = d.index_by_channel[m.channel_id];
-    if (idx.empty()) {d.chunk_channels.push_back(m.channel_id);}
-    idx.emplace_back(m.log_time, offset_in_chunk);
+    d.account_message(m.channel_id, m.log_time, offset_in_chunk);
     d.chunk_start = std::min(d.chunk_start, m.log_time);
     d.chunk_end = std::max(d.chunk_end, m.log_time);
-
-    auto & st = d.stats;
-    if (st.message_count == 0) {
-      st.message_start_time = m.log_time;
-      st.message_end_time = m.log_time;
-    } else {
-      st.message_start_time = std::min(st.message_start_time, m.log_time);
-      st.message_end_time = std::max(st.message_end_time, m.log_time);
-    }
-    ++st.message_count;
-    ++st.channel_message_counts[m.channel_id];
 
     if (d.chunk_logical() >= d.options.chunk_size) {d.flush_chunk();}
   } catch (const BagError & e) {
