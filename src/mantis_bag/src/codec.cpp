@@ -284,8 +284,8 @@ void decompress(
         // Full output; let the decoder confirm nothing is left.
         std::size_t zero = 0;
         std::size_t rest = in.size() - consumed;
-        std::byte dummy{};
-        hint = LZ4F_decompress(ctx, &dummy, &zero, in.data() + consumed, &rest, nullptr);
+        std::byte zero_capacity_output{};  // LZ4F needs a destination pointer, even for 0 bytes
+        hint = LZ4F_decompress(ctx, &zero_capacity_output, &zero, in.data() + consumed, &rest, nullptr);
         consumed += rest;
         if (LZ4F_isError(hint) || hint != 0 || consumed != in.size()) {
           LZ4F_freeDecompressionContext(ctx);

@@ -74,7 +74,8 @@ PublisherBase::PublisherBase(std::shared_ptr<detail::NodeBase> node, const std::
       topic_(node_->resolve(topic, "topic")),
       type_(&type),
       qos_(validated(qos)),
-      transient_local_(qos_.durability == Durability::transient_local) {
+      transient_local_(qos_.durability == Durability::transient_local),
+      node_serializations_(node_->serialization_counter(topic_)) {
   rmw::WriterOptions wo;
   wo.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
   writer_ = node_->context().participant().create_writer(to_dds_topic(topic_),

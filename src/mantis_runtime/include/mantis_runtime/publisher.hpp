@@ -77,6 +77,7 @@ class PublisherBase {
   std::mutex buffer_mutex_;
   std::vector<std::uint8_t> buffer_;
   std::atomic<std::uint64_t> serializations_{0};
+  std::shared_ptr<std::atomic<std::uint64_t>> node_serializations_;  // the node's, for topic_
   std::atomic<std::uint64_t> ipc_deliveries_{0};
   std::atomic<std::uint64_t> write_failures_{0};
 };
@@ -215,7 +216,7 @@ class Publisher : public PublisherBase, public detail::IpcPublisherBase {
       return;
     }
     serializations_.fetch_add(1, std::memory_order_relaxed);
-    node_->count_serialization(topic_);
+    node_serializations_->fetch_add(1, std::memory_order_relaxed);
     write_bytes(buffer_);
   }
 

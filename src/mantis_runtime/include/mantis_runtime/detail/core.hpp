@@ -132,14 +132,22 @@ class NodeBase : public std::enable_shared_from_this<NodeBase> {
 
   void count_exception() { exceptions_.fetch_add(1, std::memory_order_relaxed); }
   std::uint64_t exception_count() const { return exceptions_.load(); }
-  /// Messages serialised by this node's publishers, per topic (for zero-copy checks).
-  void count_serialization(const std::string& topic) {
+  /// The count of messages this node's publishers of `topic` serialised: one counter per
+  /// topic, handed to each publisher at construction so a publish only increments it.
+  std::shared_ptr<std::atomic<std::uint64_t>> serialization_counter(const std::string& topic) {
     std::lock_guard lock(serializations_mutex_);
-    ++serializations_[topic];
+    auto& c = serializations_[topic];
+    if (!c) c = std::make_shared<std::atomic<std::uint64_t>>(0);
+    return c;
   }
+  /// Topics with at least one serialised message, and their counts (for zero-copy checks).
   std::map<std::string, std::uint64_t> serialization_counts() const {
     std::lock_guard lock(serializations_mutex_);
-    return serializations_;
+    std::map<std::string, std::uint64_t> out;
+    for (const auto& [topic, c] : serializations_) {
+      if (const std::uint64_t n = c->load(); n > 0) out.emplace(topic, n);
+    }
+    return out;
   }
 
   /// Graph registration of this node's endpoints.
@@ -168,7 +176,7 @@ class NodeBase : public std::enable_shared_from_this<NodeBase> {
   std::vector<std::thread::id> running_threads_;
   std::atomic<std::uint64_t> exceptions_{0};
   mutable std::mutex serializations_mutex_;
-  std::map<std::string, std::uint64_t> serializations_;
+  std::map<std::string, std::shared_ptr<std::atomic<std::uint64_t>>> serializations_;
   std::atomic<bool> closing_{false};
 };
 
