@@ -40,6 +40,8 @@ protected:
     executor->add_node(node);
     manager = std::make_unique<ComponentManager>(node, executor, isolated);
     spinner = std::thread([this] {executor->spin();});
+    // stop() may follow at once: its cancel() must reach a spin that has begun.
+    while (!executor->is_spinning()) {std::this_thread::yield();}
   }
   void TearDown() override {stop();}
   void stop()

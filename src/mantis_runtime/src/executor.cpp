@@ -117,9 +117,19 @@ bool Executor::run_one(std::optional<detail::SteadyTime> deadline, bool wait) {
   }
 }
 
+namespace {
+// Start of spin(): the cancel flag is cleared before is_spinning() turns true, so a cancel()
+// issued once is_spinning() is true always stops this spin (clearing it afterwards lost a
+// cancel() that came in between).
+void begin_spin(std::atomic<bool>& spinning, std::atomic<bool>& canceled) {
+  if (spinning.load()) throw std::runtime_error("Executor::spin: already spinning");
+  canceled.store(false);
+  if (spinning.exchange(true)) throw std::runtime_error("Executor::spin: already spinning");
+}
+}  // namespace
+
 void Executor::spin() {
-  if (spinning_.exchange(true)) throw std::runtime_error("Executor::spin: already spinning");
-  canceled_.store(false);
+  begin_spin(spinning_, canceled_);
   while (context_->ok() && !canceled_.load()) run_one(std::nullopt, true);
   spinning_.store(false);
 }
@@ -153,8 +163,7 @@ MultiThreadedExecutor::MultiThreadedExecutor(std::size_t n_threads, std::shared_
 }
 
 void MultiThreadedExecutor::spin() {
-  if (spinning_.exchange(true)) throw std::runtime_error("Executor::spin: already spinning");
-  canceled_.store(false);
+  begin_spin(spinning_, canceled_);
   std::vector<std::thread> threads;
   auto loop = [this] {
     while (context_->ok() && !canceled_.load()) run_one(std::nullopt, true);
