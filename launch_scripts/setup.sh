@@ -25,7 +25,7 @@ APT_PACKAGES=(
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev
   libembree-dev libpcl-dev libceres-dev libompl-dev libfcl-dev liboctomap-dev
   liborocos-kdl-dev liburdfdom-dev liburdfdom-headers-dev
-  iproute2 openssl libssl-dev libtinyxml2-dev valgrind
+  iproute2 openssl libssl-dev libtinyxml2-dev valgrind heaptrack
 )
 
 missing=()

@@ -70,6 +70,17 @@ if(BUILD_TESTING)
   target_include_directories(test_component_manager PRIVATE test)
   target_compile_definitions(test_component_manager PRIVATE MANTIS_TEST_PREFIX="${_prefix}")
 
+  # 1,000 load/unload cycles under heaptrack: nothing grows, nothing is left at exit.
+  add_executable(component_reload_cycles test/component_reload_cycles.cpp)
+  mantis_target_defaults(component_reload_cycles)
+  target_link_libraries(component_reload_cycles PRIVATE mantis_components
+    mantis_container_test_components)
+  target_include_directories(component_reload_cycles PRIVATE test)
+  target_compile_definitions(component_reload_cycles PRIVATE MANTIS_TEST_PREFIX="${_prefix}")
+  add_test(NAME component_reload_leak_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_reload_leaks.sh
+    $<TARGET_FILE:component_reload_cycles>)
+  set_tests_properties(component_reload_leak_test PROPERTIES TIMEOUT 300)
+
   # The container process driven from outside: services, the component verb, launch.
   add_test(NAME container_system_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_container_system.sh
     $<TARGET_FILE:mantis_container> $<TARGET_FILE:mantis-component> ${_prefix})
@@ -91,6 +102,10 @@ if(BUILD_TESTING)
     add_test(NAME launch_placement_test_fastdds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_launch_placement.sh
       $<TARGET_FILE:mantis-launch> $<TARGET_FILE:mantis_container> ${_prefix}
       ${CMAKE_CURRENT_SOURCE_DIR}/test/launch/talk_listen.launch.yaml)
+    add_test(NAME component_reload_leak_test_fastdds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_reload_leaks.sh
+      $<TARGET_FILE:component_reload_cycles>)
+    set_tests_properties(component_reload_leak_test_fastdds PROPERTIES TIMEOUT 300
+      ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
     set_tests_properties(test_component_manager_fastdds PROPERTIES TIMEOUT 240
       ENVIRONMENT "MANTIS_RMW_IMPLEMENTATION=fastdds")
     set_tests_properties(container_system_test_fastdds PROPERTIES TIMEOUT 180

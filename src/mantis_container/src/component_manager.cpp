@@ -188,6 +188,12 @@ LoadResult ComponentManager::load(const LoadRequest & r)
     MANTIS_ERROR(node_->get_logger(), "{}", out.error_message);
     return out;
   }
+  {
+    // Libraries stay open (components' code must outlive them); each dlopen() of an open
+    // library only adds a reference, so keep one per library instead of one per load.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!libraries_.insert(handle).second) {::dlclose(handle);}
+  }
   const Factory * factory = find_factory(r.plugin);
   if (factory == nullptr) {
     std::string known;
@@ -227,7 +233,6 @@ LoadResult ComponentManager::load(const LoadRequest & r)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     out.unique_id = next_id_++;
-    libraries_.push_back(handle);
     if (isolated_) {
       l.own_executor = std::make_shared<SingleThreadedExecutor>(node_->get_context());
       l.own_executor->add_node(l.instance.node);

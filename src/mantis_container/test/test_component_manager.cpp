@@ -163,9 +163,10 @@ TEST_F(ComponentManagerTest, UnloadDestroysTheComponentOverAThousandCycles)
   malloc_trim(0);
   const std::size_t end = mallinfo2().uordblks;
   EXPECT_TRUE(manager->list().empty());
-  // Heap growth is reported, not asserted: DDS discovery bookkeeping still grows by a few KB
-  // per created-and-destroyed endpoint set (see the closing notes); a leak check belongs
-  // here once that is fixed.
+  // Heap growth is reported, not asserted here: the middleware's discovery bookkeeping grows
+  // per created-and-deleted endpoint (Cyclone DDS 0.10.2: ~13 kB per cycle of two
+  // components). component_reload_leak_test attributes the growth with heaptrack and
+  // asserts that none of it comes from Mantis code, and runs 1,000 cycles under valgrind.
   RecordProperty("heap_growth_bytes_per_cycle", std::to_string((static_cast<double>(end) -
     static_cast<double>(start)) / 1000.0));
 }

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -88,7 +89,7 @@ private:
   mutable std::mutex mutex_;
   std::map<uint64_t, Loaded> loaded_;
   uint64_t next_id_ = 1;
-  std::vector<void *> libraries_;   // kept open: components' code must outlive them
+  std::set<void *> libraries_;   // one reference each, kept: components' code outlives them
   std::vector<std::shared_ptr<void>> entities_;   // services, timer, publisher
 };
 
