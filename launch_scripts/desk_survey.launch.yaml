@@ -1,8 +1,8 @@
 # The desk survey (issue 10): one container holding the whole perception pipeline, every stage a
 # component, images and stripe frames handed over zero-copy (use_intra_process_comms).
 #
-#   sim_world (SimWorld) --stripe frames--> scanner_driver (ScannerDriver) --image, depth-->
-#   fusion_node (FusionNode) --depth, planes--> detector_node (DetectorNode) --detections-->
+#   sim_world (SimWorld) --stripe frames--> scanner_driver (ScannerDriver) --image, cloud-->
+#   fusion_node (FusionNode, input: points) --depth, planes--> detector_node (DetectorNode) --detections-->
 #   desk_survey (DeskSurvey: teleports the robot to each desk of the office, scans, scores the
 #   detections against the simulator's ground truth, writes report.json, map.png, scans/*.png)
 #   recorder (RecorderNode): stripe frames, camera image/info, tf, detections -> OUTPUT/bag
@@ -30,6 +30,7 @@ launch:
 - arg: {name: poses_per_desk, default: "1", description: "scan poses per desk (0 = all annotated)"}
 - arg: {name: sweep_frames, default: "600", description: "laser frames per sweep"}
 - arg: {name: mrf_iterations, default: "0", description: "full-scale CG iterations of the fusion MRF (0 = its time budget)"}
+- arg: {name: fusion_input, default: "points", description: "FusionNode input: points (the organised /scanner/points cloud) or depth (/scanner/depth); same results"}
 - arg: {name: models_dir, default: "", description: "detector model set ('' = the installed one)"}
 - arg: {name: scan_timeout_s, default: "180.0", description: "wall seconds a scan may take before a retry"}
 - arg: {name: scan_retries, default: "1", description: "retries of a scan whose results do not all arrive"}
@@ -63,6 +64,7 @@ launch:
       plugin: mantis_fusion::FusionNode
       name: fusion_node
       param:
+      - {name: input, value: "$(arg fusion_input)"}
       - {name: mrf.max_cg_iterations, value: "$(arg mrf_iterations)"}
       extra_arg: [{name: use_intra_process_comms, value: "true"}]
     - pkg: mantis_bag

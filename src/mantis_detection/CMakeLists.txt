@@ -71,7 +71,7 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   mantis_add_gtest(test_evaluation test/test_evaluation.cpp LIBS mantis_detection)
   mantis_add_gtest(test_patch_dictionary test/test_patch_dictionary.cpp LIBS mantis_detection opencv_imgproc)
   mantis_add_gtest(test_boosting test/test_boosting.cpp LIBS mantis_detection)
-  mantis_add_gtest(test_patch_detector test/test_patch_detector.cpp LIBS mantis_detection TIMEOUT 200)
+  mantis_add_gtest(test_patch_detector test/test_patch_detector.cpp LIBS mantis_detection opencv_imgproc TIMEOUT 200)
   mantis_add_gtest(test_dataset_io test/test_dataset_io.cpp LIBS mantis_detection yaml-cpp)
   mantis_add_gtest(test_features3d test/test_features3d.cpp LIBS mantis_detection opencv_imgproc TIMEOUT 200)
   # CLI: the hand-computed case of test_evaluation (AP 8.4/11, max F1 0.75) through mantis-detect.

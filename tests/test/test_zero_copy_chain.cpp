@@ -1,7 +1,9 @@
 // Zero-copy through the perception chain in one process: SimWorld -> ScannerDriver -> FusionNode
 // built directly with intra-process communication on one executor. The stripe frames reach the
 // driver as the objects the simulator published, the ambient camera image and the scanner depth
-// reach FusionNode (and a probe node) as the objects the driver published, and FusionNode
+// reach FusionNode (and a probe node) as the objects the driver published -- as does the organised
+// cloud /scanner/points at a FusionNode with input = points, which fuses exactly what the depth
+// input gives -- and FusionNode
 // serialises nothing until a subscriber outside the process (a second DDS participant) appears.
 #include <gtest/gtest.h>
 
@@ -9,9 +11,12 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "mantis_fusion/components/fusion_node.hpp"
+#include "mantis_msgs/msg/plane_array.hpp"
 #include "mantis_msgs/msg/stripe_frame.hpp"
 #include "mantis_msgs/srv/scan.hpp"
 #include "mantis_scanner/components/scanner_driver.hpp"
@@ -75,8 +80,10 @@ class ZeroCopyChain : public ::testing::Test
 protected:
   static void SetUpTestSuite() {mantis_system_tests::isolate_domain(60);}
 
-  /// Builds the chain (with the DetectorNode from the component index when asked) and spins it.
-  void build(bool with_detector = false)
+  /// Builds the chain (with the DetectorNode from the component index when asked; with a second
+  /// FusionNode fed by the organised cloud, its outputs remapped to /fusion_points/*, when asked)
+  /// and spins it.
+  void build(bool with_detector = false, bool with_cloud_fusion = false)
   {
     ctx_ = mantis::Context::make();
     const auto opts = [this] {
@@ -89,6 +96,14 @@ protected:
         .append_parameter_override("threads", int64_t{1}));
     fusion_ = std::make_shared<mantis_fusion::FusionNode>(opts()
         .append_parameter_override("mrf.max_cg_iterations", int64_t{20}));
+    if (with_cloud_fusion) {
+      cloud_fusion_ = std::make_shared<mantis_fusion::FusionNode>(opts()
+          .arguments({"--ros-args", "-r", "__node:=fusion_points", "-r", "/fusion/depth:=/fusion_points/depth",
+            "-r", "/fusion/normals:=/fusion_points/normals", "-r", "/fusion/points:=/fusion_points/points",
+            "-r", "/fusion/planes:=/fusion_points/planes"})
+          .append_parameter_override("input", std::string("points"))
+          .append_parameter_override("mrf.max_cg_iterations", int64_t{20}));
+    }
     if (with_detector) {
       detector_ = mantis_system_tests::load_component("mantis_detection",
           "mantis_detection::DetectorNode",
@@ -107,10 +122,21 @@ protected:
         [this](std::shared_ptr<const PointCloud2> m) {clouds_.add(std::move(m));});
     fused_sub_ = probe_->create_subscription<Image>("/fusion/depth", qos,
         [this](std::shared_ptr<const Image> m) {fused_.add(std::move(m));});
+    if (cloud_fusion_) {
+      cloud_fused_sub_ = probe_->create_subscription<Image>("/fusion_points/depth", qos,
+          [this](std::shared_ptr<const Image> m) {cloud_fused_.add(std::move(m));});
+      planes_sub_ = probe_->create_subscription<mantis_msgs::msg::PlaneArray>("/fusion/planes", qos,
+          [this](std::shared_ptr<const mantis_msgs::msg::PlaneArray> m) {planes_.add(std::move(m));});
+      cloud_planes_sub_ = probe_->create_subscription<mantis_msgs::msg::PlaneArray>("/fusion_points/planes", qos,
+          [this](std::shared_ptr<const mantis_msgs::msg::PlaneArray> m) {cloud_planes_.add(std::move(m));});
+    }
     scan_ = probe_->create_client<mantis_msgs::srv::Scan>("/scanner_driver/scan");
     spin_ = std::make_unique<mantis_system_tests::BackgroundSpin>(ctx_);
     for (const auto & n : std::vector<std::shared_ptr<mantis::Node>>{sim_, driver_, fusion_, probe_}) {
       spin_->add(n);
+    }
+    if (cloud_fusion_) {
+      spin_->add(cloud_fusion_);
     }
     if (detector_.node) {
       spin_->add(detector_.node);
@@ -144,6 +170,11 @@ protected:
   std::shared_ptr<mantis_sim::SimWorld> sim_;
   std::shared_ptr<mantis_scanner::ScannerDriver> driver_;
   std::shared_ptr<mantis_fusion::FusionNode> fusion_;
+  std::shared_ptr<mantis_fusion::FusionNode> cloud_fusion_;  ///< input = points
+  Kept<Image> cloud_fused_;
+  Kept<mantis_msgs::msg::PlaneArray> planes_, cloud_planes_;
+  std::shared_ptr<mantis::Subscription<Image>> cloud_fused_sub_;
+  std::shared_ptr<mantis::Subscription<mantis_msgs::msg::PlaneArray>> planes_sub_, cloud_planes_sub_;
   mantis::components::NodeInstance detector_;
   std::shared_ptr<mantis::Node> probe_;
   Kept<StripeFrame> frames_;
@@ -198,6 +229,69 @@ TEST_F(ZeroCopyChain, ConsumersGetThePublishedObjectsAndNothingIsSerialised)
   {
     expect_nothing_serialised(*n);
   }
+}
+
+TEST_F(ZeroCopyChain, FusionFromTheCloudGetsTheCloudObjectAndFusesAsFromDepth)
+{
+  build(/*with_detector=*/false, /*with_cloud_fusion=*/true);
+  ASSERT_NO_FATAL_FAILURE(sweep_and_fuse(0));
+  ASSERT_TRUE(eventually([&] {return cloud_fusion_->frames() == 1 && cloud_fused_.size() == 1;}, 60s))
+    << "the FusionNode with input = points fused no frame";
+  ASSERT_TRUE(eventually([&] {return planes_.size() == 1 && cloud_planes_.size() == 1;}, 10s));
+
+  // The cloud and the camera image it fused are the objects the driver published (the probe
+  // received the same ones); it never looked at /scanner/depth.
+  ASSERT_EQ(clouds_.size(), 1u);
+  ASSERT_EQ(images_.size(), 1u);
+  EXPECT_EQ(cloud_fusion_->last_cloud_address(), clouds_.addresses()[0]);
+  EXPECT_EQ(cloud_fusion_->last_image_address(), images_.addresses()[0]);
+  EXPECT_EQ(cloud_fusion_->last_depth_address(), nullptr);
+  EXPECT_EQ(fusion_->last_cloud_address(), nullptr);
+  EXPECT_EQ(fusion_->last_depth_address(), depths_.addresses()[0]);
+
+  // Same fused depth (bit for bit, fixed MRF iterations) and the same planes as from the depth image.
+  {
+    std::lock_guard<std::mutex> a(fused_.mutex), b(cloud_fused_.mutex);
+    const Image & from_depth = *fused_.messages.at(0);
+    const Image & from_cloud = *cloud_fused_.messages.at(0);
+    EXPECT_EQ(from_cloud.header.stamp.sec, from_depth.header.stamp.sec);
+    EXPECT_EQ(from_cloud.header.stamp.nanosec, from_depth.header.stamp.nanosec);
+    EXPECT_EQ(from_cloud.header.frame_id, from_depth.header.frame_id);
+    EXPECT_EQ(from_cloud.encoding, from_depth.encoding);
+    EXPECT_EQ(from_cloud.width, from_depth.width);
+    EXPECT_TRUE(from_cloud.data == from_depth.data) << "fused depth differs between depth and cloud input";
+  }
+  {
+    std::lock_guard<std::mutex> a(planes_.mutex), b(cloud_planes_.mutex);
+    const auto & p = *planes_.messages.at(0);
+    const auto & q = *cloud_planes_.messages.at(0);
+    EXPECT_EQ(q.floor_index, p.floor_index);
+    ASSERT_EQ(q.planes.size(), p.planes.size());
+    ASSERT_FALSE(p.planes.empty());
+    for (size_t i = 0; i < p.planes.size(); ++i) {
+      EXPECT_EQ(q.planes[i].coefficients, p.planes[i].coefficients) << "plane " << i;
+      EXPECT_EQ(q.planes[i].inlier_count, p.planes[i].inlier_count) << "plane " << i;
+    }
+    EXPECT_TRUE(q.label_image.data == p.label_image.data);
+  }
+  // Still nothing serialised: both fusion nodes' inputs are intra-process.
+  EXPECT_EQ(cloud_fusion_->serialization_count(), 0u);
+  expect_nothing_serialised(*cloud_fusion_);
+  expect_nothing_serialised(*driver_);
+}
+
+TEST(FusionNodeInput, AnUnknownInputIsAConstructionErrorNamingTheParameter)
+{
+  mantis_system_tests::isolate_domain(61);
+  auto ctx = mantis::Context::make();
+  try {
+    mantis_fusion::FusionNode bad(mantis::NodeOptions().context(ctx)
+      .append_parameter_override("input", std::string("cloud")));
+    ADD_FAILURE() << "FusionNode accepted input = cloud";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("'input'"), std::string::npos) << e.what();
+  }
+  ctx->shutdown("test done");
 }
 
 TEST_F(ZeroCopyChain, AnOutsideSubscriberMakesFusionSerialiseOncePerMessage)

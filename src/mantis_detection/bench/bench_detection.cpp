@@ -1,9 +1,11 @@
 // mantis-bench-detection: trains a small 3-D patch detector on synthetic scenes, then times
 // detection on one synthetic 640x480 scene. Training time is reported separately.
-// With --models DIR --dataset DIR [--scene K]: times every detector of a trained model set (all
-// its classes) on one scene of a scene dataset.
+// With --models DIR --dataset DIR [--scene K] [--detector NAME ...]: times every (or the named)
+// detector of a trained model set (all its classes) on one scene of a scene dataset: wall-clock
+// median and minimum, and the process CPU time per run (all threads; robust on a shared machine).
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <string>
 #include <cstdio>
 #include <iostream>
@@ -40,6 +42,8 @@ int main(int argc, char ** argv)
   auto * dso = app.add_option("--dataset", dataset_dir, "scene dataset folder (with --models)")->needs(mo);
   mo->needs(dso);
   app.add_option("--scene", scene_index, "index of the dataset scene (with --models)")->capture_default_str();
+  std::vector<std::string> only;
+  app.add_option("--detector", only, "time only these detectors (with --models; repeatable; default all)");
   CLI11_PARSE(app, argc, argv);
 
   if (!models_dir.empty()) {
@@ -62,27 +66,33 @@ int main(int argc, char ** argv)
         for (const auto & c : models.classes()) {
           std::printf(" %s", c.c_str());
         }
-        std::printf("\n%-12s %12s %12s %10s\n", "detector", "median ms", "min ms", "detections");
+        std::printf("\n%-12s %12s %12s %12s %10s\n", "detector", "median ms", "min ms", "cpu ms", "detections");
       }
       for (const auto & det : ModelSet::detector_names()) {
-        if (!models.has(det)) {
+        if (!models.has(det) || (!only.empty() && std::find(only.begin(), only.end(), det) == only.end())) {
           continue;
         }
         std::vector<double> t;
+        std::vector<double> cpu;
         std::size_t n = 0;
         for (int r = 0; r < repeats; ++r) {
+          const std::clock_t c0 = std::clock();
           const auto a = Clock::now();
           n = models.detect(in, det).size();
           t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+          cpu.push_back(1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
         }
         std::sort(t.begin(), t.end());
+        std::sort(cpu.begin(), cpu.end());
         if (json) {
           char buf[256];
-          std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"median_ms\": %.2f, \"min_ms\": %.2f, \"detections\": %zu}",
-            rows.empty() ? "" : ", ", det.c_str(), t[t.size() / 2], t.front(), n);
+          std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"median_ms\": %.2f, \"min_ms\": %.2f, "
+            "\"cpu_ms_median\": %.2f, \"detections\": %zu}",
+            rows.empty() ? "" : ", ", det.c_str(), t[t.size() / 2], t.front(), cpu[cpu.size() / 2], n);
           rows += buf;
         } else {
-          std::printf("%-12s %12.2f %12.2f %10zu\n", det.c_str(), t[t.size() / 2], t.front(), n);
+          std::printf("%-12s %12.2f %12.2f %12.2f %10zu\n", det.c_str(), t[t.size() / 2], t.front(),
+            cpu[cpu.size() / 2], n);
         }
       }
       if (json) {

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -54,6 +56,9 @@ void validate(const PatchDetectorParams & p)
 
 namespace
 {
+
+/// Pixel rows of window top-left positions per band in detect().
+constexpr int kBandRows = 48;
 
 cv::Mat to_gray(const cv::Mat & image)
 {
@@ -131,6 +136,88 @@ void append_features(FeatureMatrix & x, const ChannelImages & crop, const PatchD
     x.data.data() + static_cast<std::size_t>(x.rows) * dict.entries.size());
   ++x.rows;
 }
+
+/// Necessary conditions of PatchDetector::passes_pruning for the windows of one pyramid level at
+/// even positions, from per-level tables: the window's count of valid samples (integral image)
+/// and the range of its valid samples (min / max filters). passes_pruning samples every second
+/// pixel from the window's top-left, so for even top-lefts these are the even-even pixels. The
+/// median lies within the range and the size test is monotonic in it, so a window decided here is
+/// decided as passes_pruning would: the prefilter only saves time and never changes a result.
+class PruningPrefilter
+{
+public:
+  PruningPrefilter(const cv::Mat & depth, cv::Size window, const DepthPruningParams & q, double scale,
+    double fx, double fy)
+  : window_(window), q_(q), scale_(scale), fx_(fx), fy_(fy), cw_((window.width + 1) / 2),
+    ch_((window.height + 1) / 2)
+  {
+    const cv::Size gs((depth.cols + 1) / 2, (depth.rows + 1) / 2);
+    cv::Mat valid(gs, CV_8U);
+    cv::Mat lo(gs, CV_32F);
+    cv::Mat hi(gs, CV_32F);
+    for (int j = 0; j < gs.height; ++j) {
+      const float * row = depth.ptr<float>(2 * j);
+      auto * v = valid.ptr<std::uint8_t>(j);
+      float * a = lo.ptr<float>(j);
+      float * b = hi.ptr<float>(j);
+      for (int i = 0; i < gs.width; ++i) {
+        const float d = row[2 * i];
+        const bool ok = std::isfinite(d) && d > 0.0f;
+        v[i] = ok ? 1 : 0;
+        a[i] = ok ? d : std::numeric_limits<float>::max();
+        b[i] = ok ? d : -std::numeric_limits<float>::max();
+      }
+    }
+    cv::integral(valid, count_, CV_32S);
+    const cv::Mat k = cv::Mat::ones(ch_, cw_, CV_8U);
+    cv::erode(lo, min_, k, cv::Point(0, 0));
+    cv::dilate(hi, max_, k, cv::Point(0, 0));
+  }
+
+  enum class Verdict { kFails, kPasses, kUndecided };
+
+  /// What passes_pruning would say of the window with top-left (x, y) (both even, inside the
+  /// level), where the tables decide it: kFails when too few samples are valid or no median
+  /// within the sample range gives a plausible size; kPasses when every median within the range
+  /// does and the whole range lies within surface_band (every valid sample is then near the
+  /// median); kUndecided otherwise (passes_pruning must look).
+  Verdict verdict(int x, int y) const
+  {
+    const int i = x / 2;
+    const int j = y / 2;
+    const int n = count_.at<int>(j + ch_, i + cw_) - count_.at<int>(j, i + cw_) - count_.at<int>(j + ch_, i) +
+      count_.at<int>(j, i);
+    const std::size_t valid = static_cast<std::size_t>(n);
+    const int total = cw_ * ch_;
+    if (valid < q_.min_valid_fraction * total || valid == 0) {
+      return Verdict::kFails;
+    }
+    // The same expressions as passes_pruning, at the smallest and largest valid sample.
+    const double dmin = min_.at<float>(j, i);
+    const double dmax = max_.at<float>(j, i);
+    const double wmin = window_.width / scale_ * dmin / fx_;
+    const double wmax = window_.width / scale_ * dmax / fx_;
+    const double hmin = window_.height / scale_ * dmin / fy_;
+    const double hmax = window_.height / scale_ * dmax / fy_;
+    if (wmax < q_.min_width || wmin > q_.max_width || hmax < q_.min_height || hmin > q_.max_height) {
+      return Verdict::kFails;
+    }
+    // |d - median| <= dmax - dmin for every valid sample (exact in double for float samples).
+    if (dmax - dmin <= q_.surface_band && wmin >= q_.min_width && wmax <= q_.max_width &&
+      hmin >= q_.min_height && hmax <= q_.max_height)
+    {
+      return valid < q_.min_surface_fraction * total ? Verdict::kFails : Verdict::kPasses;
+    }
+    return Verdict::kUndecided;
+  }
+
+private:
+  cv::Size window_;
+  DepthPruningParams q_;
+  double scale_, fx_, fy_;
+  int cw_, ch_;
+  cv::Mat count_, min_, max_;
+};
 
 double max_iou(const Box & b, const std::vector<Box> & objects)
 {
@@ -359,7 +446,6 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   DetectionStats st;
   std::vector<Box> boxes;
   std::vector<double> scores;
-  std::vector<float> f(dict_.entries.size());
   for (double s : pyramid_scales(params_)) {
     const cv::Size ls(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s)));
     if (ls.width < win.width || ls.height < win.height) {
@@ -373,27 +459,73 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
     if (params_.use_depth) {
       cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
     }
-    // Candidate pruning first: response maps are computed only for levels with a candidate.
-    std::vector<cv::Point> candidates;
-    for (int y = 0; y + win.height <= ls.height; y += params_.stride) {
-      for (int x = 0; x + win.width <= ls.width; x += params_.stride) {
-        ++st.windows;
-        if (pruning && !passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)) {
-          ++st.pruned;
-          continue;
-        }
-        candidates.emplace_back(x, y);
-      }
+    // Candidate pruning first (rows of window positions in parallel, collected in order):
+    // response maps are computed only for levels with a candidate, and only over the region the
+    // surviving candidates read.
+    const int nx = (ls.width - win.width) / params_.stride + 1;
+    const int ny = (ls.height - win.height) / params_.stride + 1;
+    std::vector<std::vector<cv::Point>> row_candidates(static_cast<std::size_t>(ny));
+    std::optional<PruningPrefilter> prefilter;
+    if (pruning && params_.stride % 2 == 0) {
+      prefilter.emplace(ld, win, params_.pruning, sx, fx, fy);
     }
+    cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range & rows) {
+        for (int j = rows.start; j < rows.end; ++j) {
+          const int y = j * params_.stride;
+          auto & out = row_candidates[static_cast<std::size_t>(j)];
+          for (int i = 0; i < nx; ++i) {
+            const int x = i * params_.stride;
+            const PruningPrefilter::Verdict v = prefilter ? prefilter->verdict(x, y) :
+              PruningPrefilter::Verdict::kUndecided;
+            if (!pruning || v == PruningPrefilter::Verdict::kPasses ||
+              (v == PruningPrefilter::Verdict::kUndecided &&
+              passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)))
+            {
+              out.emplace_back(x, y);
+            }
+          }
+        }
+      });
+    std::vector<cv::Point> candidates;
+    for (const auto & r : row_candidates) {
+      candidates.insert(candidates.end(), r.begin(), r.end());
+    }
+    st.windows += static_cast<long long>(nx) * ny;
+    st.pruned += static_cast<long long>(nx) * ny - static_cast<long long>(candidates.size());
     if (candidates.empty()) {
       continue;
     }
     const ChannelImages ch = compute_channels(lg, ld);
-    const auto maps = response_maps(ch, dict_);
-    for (const auto & c : candidates) {
-      sample_features(maps, dict_, c, f.data());
-      const double sc = classifier_.score(f.data());
-      ++st.scored;
+    const ResponseEngine engine(ch, dict_);
+    // Row bands of candidates: each band's response maps cover only the rows its windows read,
+    // so the temporary maps stay small and in cache.
+    std::vector<double> level_scores(candidates.size(), 0.0);
+    std::size_t begin = 0;
+    while (begin < candidates.size()) {
+      const int band = candidates[begin].y / kBandRows;
+      std::size_t end = begin;
+      while (end < candidates.size() && candidates[end].y / kBandRows == band) {
+        ++end;
+      }
+      const std::vector<cv::Point> chunk(candidates.begin() + static_cast<std::ptrdiff_t>(begin),
+        candidates.begin() + static_cast<std::ptrdiff_t>(end));
+      const std::vector<float> feats = engine.window_features(chunk);
+      // Boosted sums, stump by stump over the band (column-major features; per candidate the same
+      // additions in the same order as BoostedClassifier::score).
+      const std::size_t n = chunk.size();
+      double * out = level_scores.data() + begin;
+      for (const Stump & stump : classifier_.stumps()) {
+        const float * col = feats.data() + static_cast<std::size_t>(stump.feature) * n;
+        for (std::size_t i = 0; i < n; ++i) {
+          out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+        }
+      }
+      begin = end;
+    }
+    st.scored += static_cast<long long>(candidates.size());
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const cv::Point & c = candidates[i];
+      const double sc = level_scores[i];
       if (sc > params_.score_threshold) {
         boxes.push_back(Box{c.x / sx, c.y / sy, win.width / sx, win.height / sy});
         scores.push_back(sc);

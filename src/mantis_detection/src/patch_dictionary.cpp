@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -228,86 +229,272 @@ struct ChannelPrep
   }
 };
 
-/// Correlation sum_ij t(i, j) img(y + i, x + j) over valid positions (direct filtering; no DFT for
-/// these small templates).
-cv::Mat correlate_valid(const cv::Mat & img, const cv::Mat & t)
+/// The template-independent half of the NCC for one template size over a rectangle of template
+/// positions (top-left coordinates), shared by every template of that size on the channel.
+/// Intensity / gradient: inv_norm = 1 / sqrt(sum (w - mean w)^2), 0 where the image patch is
+/// flat. Depth: median = the image patch's median, inv_norm = 1 / sqrt(sum (w - median)^2), 0
+/// where the patch's standard deviation is below min_depth_std.
+struct SizeNorm
 {
-  cv::Mat full;
-  cv::filter2D(img, full, CV_32F, t, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
-  return full(cv::Rect(0, 0, img.cols - t.cols + 1, img.rows - t.rows + 1));
-}
+  cv::Rect rect;
+  cv::Mat inv_norm;  ///< CV_64F, rect.size()
+  cv::Mat median;    ///< CV_64F, rect.size(); depth only
+};
 
-cv::Mat ncc_prepared(const ChannelPrep & prep, const cv::Mat & templ, Channel channel, double min_depth_std,
-  DepthMedian median)
+/// Fills out.inv_norm (and out.median for depth), already allocated to out.rect's size.
+void fill_size_norm(const ChannelPrep & prep, Channel channel, cv::Size tsize, double min_depth_std,
+  DepthMedian median, SizeNorm & out)
 {
-  const cv::Mat & img = prep.img;
-  const double n = static_cast<double>(templ.total());
-  cv::Mat result(img.rows - templ.rows + 1, img.cols - templ.cols + 1, CV_32F);
-  auto box_sums = [&](int x, int y, double & s, double & s2) {
-      const int x1 = x + templ.cols;
-      const int y1 = y + templ.rows;
-      s = prep.sum.at<double>(y1, x1) - prep.sum.at<double>(y, x1) - prep.sum.at<double>(y1, x) +
-        prep.sum.at<double>(y, x);
-      s2 = prep.sqsum.at<double>(y1, x1) - prep.sqsum.at<double>(y, x1) - prep.sqsum.at<double>(y1, x) +
-        prep.sqsum.at<double>(y, x);
-    };
-  if (channel != Channel::kDepth) {
-    // Mean-normalised cross-correlation (= OpenCV TM_CCOEFF_NORMED): with t0 = t - mean(t),
-    // sum t0 * w = sum t0 * (w - mean(w)); 0 where the image patch is flat.
-    const cv::Mat t0 = templ - cv::mean(templ)[0];
-    const double t_norm = std::sqrt(t0.dot(t0));
-    const cv::Mat cross = correlate_valid(img, t0);
-    for (int y = 0; y < result.rows; ++y) {
-      float * r = result.ptr<float>(y);
-      const float * c = cross.ptr<float>(y);
-      for (int x = 0; x < result.cols; ++x) {
-        double s = 0.0;
-        double s2 = 0.0;
-        box_sums(x, y, s, s2);
-        const double wv = s2 - s * s / n;
-        if (wv < 1e-10 * n || t_norm <= 0.0) {
-          r[x] = 0.0f;
+  // Row by row in branch-free loops the compiler vectorises, the square roots by cv::sqrt
+  // (correctly rounded like std::sqrt, so the values are those of the scalar formulas).
+  const cv::Rect rect = out.rect;
+  const bool depth = channel == Channel::kDepth;
+  const double n = static_cast<double>(tsize.area());
+  const cv::Mat * qmed = depth && median == DepthMedian::kQuantised ? &prep.medians.at(tsize.width) : nullptr;
+  const int half = tsize.width / 2;
+  const int w = rect.width;
+  std::vector<double> wv(static_cast<std::size_t>(w));
+  std::vector<double> ok(static_cast<std::size_t>(w));
+  cv::Mat wv_row(1, w, CV_64F, wv.data());
+  for (int j = 0; j < rect.height; ++j) {
+    const int y = rect.y + j;
+    const double * s0 = prep.sum.ptr<double>(y) + rect.x;
+    const double * s1 = prep.sum.ptr<double>(y + tsize.height) + rect.x;
+    const double * q0 = prep.sqsum.ptr<double>(y) + rect.x;
+    const double * q1 = prep.sqsum.ptr<double>(y + tsize.height) + rect.x;
+    const int tw = tsize.width;
+    double * inv = out.inv_norm.ptr<double>(j);
+    if (!depth) {
+      for (int i = 0; i < w; ++i) {
+        const double s = s1[i + tw] - s0[i + tw] - s1[i] + s0[i];
+        const double s2 = q1[i + tw] - q0[i + tw] - q1[i] + q0[i];
+        const double v = s2 - s * s / n;
+        const bool good = !(v < 1e-10 * n);
+        ok[static_cast<std::size_t>(i)] = good ? 1.0 : 0.0;
+        wv[static_cast<std::size_t>(i)] = good ? v : 1.0;
+      }
+      cv::sqrt(wv_row, wv_row);
+      for (int i = 0; i < w; ++i) {
+        inv[i] = ok[static_cast<std::size_t>(i)] != 0.0 ? 1.0 / wv[static_cast<std::size_t>(i)] : 0.0;
+      }
+      continue;
+    }
+    double * med = out.median.ptr<double>(j);
+    if (qmed == nullptr) {
+      for (int i = 0; i < w; ++i) {
+        const int x = rect.x + i;
+        const double s = s1[i + tw] - s0[i + tw] - s1[i] + s0[i];
+        const double s2 = q1[i + tw] - q0[i + tw] - q1[i] + q0[i];
+        const double var = s2 / n - (s / n) * (s / n);
+        if (var < min_depth_std * min_depth_std) {
+          inv[i] = 0.0;
+          med[i] = 0.0;
           continue;
         }
-        r[x] = static_cast<float>(std::clamp(c[x] / (t_norm * std::sqrt(wv)), -1.0, 1.0));
+        const cv::Mat win = prep.img(cv::Rect(x, y, tsize.width, tsize.height)).clone();
+        const double m = median_of(std::vector<float>(win.begin<float>(), win.end<float>()));
+        const double w2 = s2 - 2.0 * m * s + n * m * m;
+        med[i] = m;
+        inv[i] = w2 > 0.0 ? 1.0 / std::sqrt(w2) : 0.0;
       }
+      continue;
     }
-    return result;
+    const std::uint8_t * qrow = qmed->ptr<std::uint8_t>(y + half) + rect.x + half;
+    const double min_var = min_depth_std * min_depth_std;
+    for (int i = 0; i < w; ++i) {
+      const double s = s1[i + tw] - s0[i + tw] - s1[i] + s0[i];
+      const double s2 = q1[i + tw] - q0[i + tw] - q1[i] + q0[i];
+      const double var = s2 / n - (s / n) * (s / n);
+      const double m = prep.dmin + prep.step * qrow[i];
+      const double w2 = s2 - 2.0 * m * s + n * m * m;
+      const bool good = !(var < min_var) && w2 > 0.0;
+      med[i] = var < min_var ? 0.0 : m;
+      ok[static_cast<std::size_t>(i)] = good ? 1.0 : 0.0;
+      wv[static_cast<std::size_t>(i)] = good ? w2 : 1.0;
+    }
+    cv::sqrt(wv_row, wv_row);
+    for (int i = 0; i < w; ++i) {
+      inv[i] = ok[static_cast<std::size_t>(i)] != 0.0 ? 1.0 / wv[static_cast<std::size_t>(i)] : 0.0;
+    }
   }
-  if (templ.cols % 2 == 0 || templ.rows != templ.cols) {
-    throw std::invalid_argument("ncc_map: depth templates must be square with an odd side");
+}
+
+/// Raw NCC of `templ` at the template positions `rect` (inside norm.rect): correlation of the
+/// centred template with the image patch (direct filtering; no DFT for these small templates),
+/// then the size's normalisation.
+/// Per-thread scratch memory that outlives a call (the pool's threads persist), so the large
+/// temporary maps of every entry and level reuse the same pages instead of fresh allocations.
+float * scratch(int slot, std::size_t n)
+{
+  thread_local std::vector<float> buffers[3];
+  auto & b = buffers[slot];
+  if (b.size() < n) {
+    b.resize(n);
   }
-  std::vector<float> tv(templ.begin<float>(), templ.end<float>());
-  const double tmed = median_of(tv);
-  const cv::Mat t0 = templ - static_cast<float>(tmed);
-  const double t_sum = cv::sum(t0)[0];
+  return b.data();
+}
+
+/// `result` (rect.size(), CV_32F; may be a header on scratch memory) receives the NCC.
+void ncc_rect(const ChannelPrep & prep, const SizeNorm & norm, const cv::Mat & templ, Channel channel,
+  cv::Rect rect, cv::Mat & result)
+{
+  double centre = 0.0;
+  if (channel == Channel::kDepth) {
+    std::vector<float> tv(templ.begin<float>(), templ.end<float>());
+    centre = median_of(tv);
+  } else {
+    centre = cv::mean(templ)[0];
+  }
+  const cv::Mat t0 = templ - static_cast<float>(centre);
   const double t_norm = std::sqrt(t0.dot(t0));
-  const cv::Mat cross = correlate_valid(img, t0);
-  const cv::Mat & qmed = prep.medians.at(templ.cols);
-  const int half = templ.cols / 2;
-  for (int y = 0; y < result.rows; ++y) {
+  if (!(t_norm > 0.0)) {
+    result.setTo(0.0f);
+    return;
+  }
+  const double inv_t = 1.0 / t_norm;
+  const double t_sum = cv::sum(t0)[0];
+  const cv::Mat roi = prep.img(cv::Rect(rect.x, rect.y, rect.width + templ.cols - 1, rect.height + templ.rows - 1));
+  cv::Mat cross(roi.size(), CV_32F, scratch(0, roi.total()));
+  cv::filter2D(roi, cross, CV_32F, t0, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
+  const int dx = rect.x - norm.rect.x;
+  const int dy = rect.y - norm.rect.y;
+  for (int y = 0; y < rect.height; ++y) {
     float * r = result.ptr<float>(y);
     const float * c = cross.ptr<float>(y);
-    for (int x = 0; x < result.cols; ++x) {
-      double s = 0.0;
-      double s2 = 0.0;
-      box_sums(x, y, s, s2);
-      const double var = s2 / n - (s / n) * (s / n);
-      if (var < min_depth_std * min_depth_std || t_norm <= 0.0) {
-        r[x] = 0.0f;
-        continue;
+    const double * inv = norm.inv_norm.ptr<double>(y + dy) + dx;
+    if (channel != Channel::kDepth) {
+      for (int x = 0; x < rect.width; ++x) {
+        r[x] = static_cast<float>(std::clamp(c[x] * inv[x] * inv_t, -1.0, 1.0));
       }
-      double m = prep.dmin + prep.step * qmed.at<std::uint8_t>(y + half, x + half);
-      if (median == DepthMedian::kExact) {
-        const cv::Mat win = img(cv::Rect(x, y, templ.cols, templ.rows)).clone();
-        m = median_of(std::vector<float>(win.begin<float>(), win.end<float>()));
+    } else {
+      const double * m = norm.median.ptr<double>(y + dy) + dx;
+      for (int x = 0; x < rect.width; ++x) {
+        r[x] = static_cast<float>((c[x] - m[x] * t_sum) * inv[x] * inv_t);
       }
-      const double num = c[x] - m * t_sum;
-      const double w2 = s2 - 2.0 * m * s + n * m * m;
-      r[x] = w2 > 0.0 ? static_cast<float>(num / (t_norm * std::sqrt(w2))) : 0.0f;
     }
   }
-  return result;
+}
+
+struct SizeKey
+{
+  int channel;
+  int w;
+  int h;
+  bool operator<(const SizeKey & o) const
+  {
+    return std::tie(channel, w, h) < std::tie(o.channel, o.w, o.h);
+  }
+};
+
+/// Per-thread double buffers (norm maps) that outlive a call, one per slot.
+double * scratch_d(std::size_t slot, std::size_t n)
+{
+  thread_local std::vector<std::vector<double>> buffers;
+  if (buffers.size() <= slot) {
+    buffers.resize(slot + 1);
+  }
+  auto & b = buffers[slot];
+  if (b.size() < n) {
+    b.resize(n);
+  }
+  return b.data();
+}
+
+}  // namespace
+
+struct ResponseEngine::Impl
+{
+  const ChannelImages & channels;
+  const PatchDictionary & dict;
+  std::map<int, std::unique_ptr<ChannelPrep>> preps;
+
+  Impl(const ChannelImages & c, const PatchDictionary & d)
+  : channels(c), dict(d)
+  {
+    // One preparation per channel the dictionary uses (integral images, depth medians per side).
+    std::map<int, std::vector<int>> sides;
+    for (const auto & e : dict.entries) {
+      if (channels.get(e.channel).empty()) {
+        throw std::invalid_argument("response_maps: dictionary uses a channel the image lacks (depth)");
+      }
+      sides[static_cast<int>(e.channel)].push_back(e.patch.cols);
+    }
+    for (const auto & [ch, sd] : sides) {
+      preps[ch] = std::make_unique<ChannelPrep>(channels.get(static_cast<Channel>(ch)), static_cast<Channel>(ch), sd);
+    }
+  }
+
+  /// Computes the response map of every entry k over the template positions `rects[k]` (empty =
+  /// none) and hands it to `use(k, map)` (from the worker threads, entries in parallel; the map is
+  /// scratch memory, valid during the call only).
+  template<class Use>
+  void for_each_map(const std::vector<cv::Rect> & rects, const Use & use) const
+  {
+    // One normalisation per (channel, template size) over the union of its entries' rects, in
+    // this thread's reusable buffers.
+    std::map<SizeKey, cv::Rect> norm_rects;
+    for (std::size_t k = 0; k < dict.entries.size(); ++k) {
+      const auto & e = dict.entries[k];
+      if (rects[k].area() <= 0) {
+        continue;
+      }
+      const SizeKey key{static_cast<int>(e.channel), e.patch.cols, e.patch.rows};
+      auto it = norm_rects.find(key);
+      if (it == norm_rects.end()) {
+        norm_rects.emplace(key, rects[k]);
+      } else {
+        it->second |= rects[k];
+      }
+    }
+    std::vector<SizeKey> keys;
+    std::vector<SizeNorm> norms;
+    for (const auto & [key, r] : norm_rects) {
+      keys.push_back(key);
+      SizeNorm nm;
+      nm.rect = r;
+      nm.inv_norm = cv::Mat(r.size(), CV_64F, scratch_d(2 * norms.size(), r.area()));
+      if (key.channel == static_cast<int>(Channel::kDepth)) {
+        nm.median = cv::Mat(r.size(), CV_64F, scratch_d(2 * norms.size() + 1, r.area()));
+      }
+      norms.push_back(nm);
+    }
+    cv::parallel_for_(cv::Range(0, static_cast<int>(keys.size())), [&](const cv::Range & range) {
+        for (int i = range.start; i < range.end; ++i) {
+          const SizeKey & key = keys[static_cast<std::size_t>(i)];
+          fill_size_norm(*preps.at(key.channel), static_cast<Channel>(key.channel), cv::Size(key.w, key.h),
+            0.003, DepthMedian::kQuantised, norms[static_cast<std::size_t>(i)]);
+        }
+      });
+    std::map<SizeKey, const SizeNorm *> norm_of;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      norm_of[keys[i]] = &norms[i];
+    }
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kNeighbourhood, kNeighbourhood));
+    cv::parallel_for_(cv::Range(0, static_cast<int>(dict.entries.size())), [&](const cv::Range & range) {
+        for (int k = range.start; k < range.end; ++k) {
+          const auto & e = dict.entries[static_cast<std::size_t>(k)];
+          const cv::Rect & r = rects[static_cast<std::size_t>(k)];
+          if (r.area() <= 0) {
+            continue;
+          }
+          const SizeKey key{static_cast<int>(e.channel), e.patch.cols, e.patch.rows};
+          cv::Mat raw(r.size(), CV_32F, scratch(1, r.area()));
+          ncc_rect(*preps.at(key.channel), *norm_of.at(key), e.patch, e.channel, r, raw);
+          cv::Mat map(r.size(), CV_32F, scratch(2, r.area()));
+          cv::dilate(raw, map, kernel);
+          use(k, map);
+        }
+      });
+  }
+};
+
+namespace
+{
+
+/// Template positions of entry `e` on a channel image of `size`: all of them.
+cv::Rect all_positions(const PatchEntry & e, cv::Size size)
+{
+  return cv::Rect(0, 0, std::max(0, size.width - e.patch.cols + 1), std::max(0, size.height - e.patch.rows + 1));
 }
 
 }  // namespace
@@ -325,7 +512,17 @@ cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, d
     throw std::invalid_argument("ncc_map: depth templates must be square with an odd side");
   }
   const ChannelPrep prep(image, channel, {templ.cols});
-  return ncc_prepared(prep, templ, channel, min_depth_std, median);
+  const cv::Rect rect(0, 0, image.cols - templ.cols + 1, image.rows - templ.rows + 1);
+  SizeNorm norm;
+  norm.rect = rect;
+  norm.inv_norm.create(rect.size(), CV_64F);
+  if (channel == Channel::kDepth) {
+    norm.median.create(rect.size(), CV_64F);
+  }
+  fill_size_norm(prep, channel, templ.size(), min_depth_std, median, norm);
+  cv::Mat result(rect.size(), CV_32F);
+  ncc_rect(prep, norm, templ, channel, rect, result);
+  return result;
 }
 
 double ncc_reference(const cv::Mat & image, const cv::Mat & templ, cv::Point top_left,
@@ -370,35 +567,63 @@ double ncc_reference(const cv::Mat & image, const cv::Mat & templ, cv::Point top
 
 std::vector<cv::Mat> response_maps(const ChannelImages & channels, const PatchDictionary & dict)
 {
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT,
-    cv::Size(kNeighbourhood, kNeighbourhood));
-  // One preparation per channel the dictionary uses (integral images, depth medians per side).
-  std::map<int, std::vector<int>> sides;
+  std::vector<cv::Rect> rects;
   for (const auto & e : dict.entries) {
-    const cv::Mat & img = channels.get(e.channel);
-    if (img.empty()) {
-      throw std::invalid_argument("response_maps: dictionary uses a channel the image lacks (depth)");
-    }
-    sides[static_cast<int>(e.channel)].push_back(e.patch.cols);
-  }
-  std::map<int, std::unique_ptr<ChannelPrep>> preps;
-  for (const auto & [c, sd] : sides) {
-    preps[c] = std::make_unique<ChannelPrep>(channels.get(static_cast<Channel>(c)), static_cast<Channel>(c), sd);
+    rects.push_back(all_positions(e, channels.intensity.size()));
   }
   std::vector<cv::Mat> maps(dict.entries.size());
-  cv::parallel_for_(cv::Range(0, static_cast<int>(dict.entries.size())), [&](const cv::Range & range) {
-      for (int k = range.start; k < range.end; ++k) {
-        const auto & e = dict.entries[static_cast<std::size_t>(k)];
-        const cv::Mat & img = channels.get(e.channel);
-        if (img.cols < e.patch.cols || img.rows < e.patch.rows) {
-          continue;
-        }
-        const cv::Mat raw = ncc_prepared(*preps.at(static_cast<int>(e.channel)), e.patch, e.channel, 0.003,
-          DepthMedian::kQuantised);
-        cv::dilate(raw, maps[static_cast<std::size_t>(k)], kernel);
-      }
+  const ResponseEngine::Impl engine(channels, dict);
+  engine.for_each_map(rects, [&maps](int k, const cv::Mat & m) {
+      m.copyTo(maps[static_cast<std::size_t>(k)]);
     });
   return maps;
+}
+
+ResponseEngine::ResponseEngine(const ChannelImages & channels, const PatchDictionary & dict)
+: impl_(std::make_unique<Impl>(channels, dict))
+{
+}
+
+ResponseEngine::~ResponseEngine() = default;
+
+std::vector<float> window_features(const ChannelImages & channels, const PatchDictionary & dict,
+  const std::vector<cv::Point> & windows)
+{
+  return ResponseEngine(channels, dict).window_features(windows);
+}
+
+std::vector<float> ResponseEngine::window_features(const std::vector<cv::Point> & windows) const
+{
+  const ChannelImages & channels = impl_->channels;
+  const PatchDictionary & dict = impl_->dict;
+  const std::size_t n = windows.size();
+  std::vector<float> out(n * dict.entries.size(), 0.0f);
+  if (n == 0) {
+    return out;
+  }
+  cv::Rect region(windows.front(), cv::Size(1, 1));
+  for (const auto & w : windows) {
+    region |= cv::Rect(w, cv::Size(1, 1));
+  }
+  std::vector<cv::Rect> rects;
+  for (const auto & e : dict.entries) {
+    // A window with top-left w samples this entry's map at w + offset; the max filter reads
+    // kNeighbourhoodRadius further on every side.
+    const cv::Rect need(region.x + e.offset.x - kNeighbourhoodRadius, region.y + e.offset.y - kNeighbourhoodRadius,
+      region.width + 2 * kNeighbourhoodRadius, region.height + 2 * kNeighbourhoodRadius);
+    rects.push_back(need & all_positions(e, channels.intensity.size()));
+  }
+  impl_->for_each_map(rects, [&](int k, const cv::Mat & m) {
+      const cv::Rect & r = rects[static_cast<std::size_t>(k)];
+      const cv::Point off = dict.entries[static_cast<std::size_t>(k)].offset - r.tl();
+      float * col = out.data() + static_cast<std::size_t>(k) * n;
+      for (std::size_t i = 0; i < n; ++i) {
+        const int x = windows[i].x + off.x;
+        const int y = windows[i].y + off.y;
+        col[i] = (x >= 0 && y >= 0 && x < m.cols && y < m.rows) ? m.at<float>(y, x) : 0.0f;
+      }
+    });
+  return out;
 }
 
 void sample_features(const std::vector<cv::Mat> & maps, const PatchDictionary & dict,

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cmath>
+#include <limits>
 #include <memory>
+
+#include <opencv2/imgproc.hpp>
 
 #include "mantis_detection/evaluation.hpp"
 #include "mantis_detection/patch_detector.hpp"
@@ -171,6 +175,41 @@ TEST_F(PatchDetectorTest, DepthPruningUsesMetricSize)
   EXPECT_EQ(st.pruned + st.scored, st.windows);
   // The vision-only detector prunes nothing.
   EXPECT_TRUE(det2d_->passes_pruning(wall, r, 1.0, s.fx, s.fy));
+}
+
+TEST_F(PatchDetectorTest, DetectPrunesExactlyTheWindowsThatFailPassesPruning)
+{
+  // detect() rejects most windows through a per-level prefilter (valid-sample counts, depth
+  // range); it must prune exactly the windows passes_pruning rejects, holes in the depth included.
+  const auto & s = (*test_)[0];
+  cv::Mat depth = s.depth.clone();
+  depth(cv::Rect(10, 10, 40, 30)).setTo(std::numeric_limits<float>::quiet_NaN());
+  depth(cv::Rect(90, 60, 7, 9)).setTo(std::numeric_limits<float>::quiet_NaN());
+  const auto & p = det3d_->params();
+  long long expected_windows = 0;
+  long long expected_pruned = 0;
+  for (double sc = p.max_scale; sc >= p.min_scale * (1.0 - 1e-9); sc /= p.scale_step) {
+    const cv::Size ls(static_cast<int>(std::lround(depth.cols * sc)), static_cast<int>(std::lround(depth.rows * sc)));
+    if (ls.width < p.window.width || ls.height < p.window.height) {
+      break;
+    }
+    cv::Mat ld;
+    cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+    const double sx = static_cast<double>(ls.width) / depth.cols;
+    for (int y = 0; y + p.window.height <= ls.height; y += p.stride) {
+      for (int x = 0; x + p.window.width <= ls.width; x += p.stride) {
+        ++expected_windows;
+        expected_pruned += det3d_->passes_pruning(ld, cv::Rect(x, y, p.window.width, p.window.height), sx, s.fx,
+          s.fy) ? 0 : 1;
+      }
+    }
+  }
+  DetectionStats st;
+  det3d_->detect(s.image, depth, s.fx, s.fy, &st);
+  EXPECT_EQ(st.windows, expected_windows);
+  EXPECT_EQ(st.pruned, expected_pruned);
+  EXPECT_GT(expected_pruned, 0);
+  EXPECT_LT(expected_pruned, expected_windows);
 }
 
 TEST_F(PatchDetectorTest, ModelRoundTripsThroughYaml)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -131,4 +132,50 @@ TEST(PatchDictionary, BuildIsDeterministicAndRespectsParams)
   EXPECT_GT(depth_entries, 0);
   p.num_patches = 0;
   EXPECT_THROW(build_dictionary(windows, {24, 24}, p), std::invalid_argument);
+}
+
+TEST(PatchDictionary, WindowFeaturesEqualWholeImageMapsForAnyRegion)
+{
+  // A dictionary on all three channels, depth with holes; the region-restricted, banded path the
+  // detector uses must give exactly the whole-image maps' responses (same arithmetic).
+  const cv::Mat img = random_image(90, 70, 11, 0.0f, 1.0f);
+  cv::Mat depth = random_image(90, 70, 12, 1.0f, 1.3f);
+  depth(cv::Rect(40, 20, 6, 5)).setTo(std::numeric_limits<float>::quiet_NaN());
+  const ChannelImages ch = compute_channels(img, depth);
+  std::vector<ChannelImages> windows;
+  for (int i = 0; i < 4; ++i) {
+    windows.push_back(compute_channels(random_image(24, 24, 300 + i, 0.0f, 1.0f),
+      random_image(24, 24, 400 + i, 1.0f, 1.3f)));
+  }
+  DictionaryParams p;
+  p.num_patches = 25;
+  p.channels = {Channel::kIntensity, Channel::kGradient, Channel::kDepth};
+  p.seed = 9;
+  const PatchDictionary dict = build_dictionary(windows, {24, 24}, p);
+  const auto maps = response_maps(ch, dict);
+  // Windows in two separate clusters (the region is their bounding box) and a single far one.
+  std::vector<cv::Point> pts;
+  for (int y = 2; y < 12; y += 2) {
+    for (int x = 0; x < 10; x += 2) {
+      pts.emplace_back(x, y);
+    }
+  }
+  pts.emplace_back(60, 40);
+  pts.emplace_back(66, 46);
+  const std::vector<float> cols = window_features(ch, dict, pts);
+  ASSERT_EQ(cols.size(), pts.size() * dict.entries.size());
+  const ResponseEngine engine(ch, dict);
+  const std::vector<cv::Point> tail(pts.end() - 2, pts.end());
+  const std::vector<float> tail_cols = engine.window_features(tail);
+  std::vector<float> f(dict.entries.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    sample_features(maps, dict, pts[i], f.data());
+    for (std::size_t k = 0; k < dict.entries.size(); ++k) {
+      ASSERT_EQ(cols[k * pts.size() + i], f[k]) << "window " << i << " entry " << k;
+      if (i + 2 >= pts.size()) {
+        ASSERT_EQ(tail_cols[k * 2 + (i + 2 - pts.size())], f[k]) << "engine, window " << i << " entry " << k;
+      }
+    }
+  }
+  EXPECT_TRUE(window_features(ch, dict, {}).empty());
 }

@@ -8,9 +8,13 @@
 // trimmed, the detector is run on the training images and its top-scoring false positives are
 // added as negatives, and the classifier is retrained.
 //
-// Detection: an image pyramid (scales from max_scale down to min_scale by scale_step), response
-// maps per level, every window position at `stride`, candidate pruning, score = boosted sum
-// (log-odds-like), greedy NMS over all levels.
+// Detection: an image pyramid (scales from max_scale down to min_scale by scale_step), every
+// window position at `stride`, candidate pruning from depth first (a per-level prefilter decides
+// most windows from an integral image of valid samples and min / max filters of depth, exactly
+// as passes_pruning would; the rest go through passes_pruning), then response maps per level
+// restricted to the surviving candidates' rows and columns, score = boosted sum (log-odds-like),
+// greedy NMS over all levels. Pruning, response maps and scoring run on cv::parallel_for_; the
+// output does not depend on the thread count (same input -> same detections, bit for bit).
 #pragma once
 
 #include <cstdint>

@@ -7,10 +7,15 @@
 // mean-normalised for intensity and gradient, median-subtracted for depth (template minus its
 // median, image patch minus its median) so that depth templates keep absolute size and shape.
 // Responses are computed from whole-image maps (one per entry) followed by a max filter, and then
-// sampled at each window's offset -- never per window.
+// sampled at each window's offset -- never per window. The template-independent half of every
+// NCC (window norm; for depth the window median) is computed once per (channel, template size)
+// and shared by all entries of that size. The detector's path (ResponseEngine::window_features)
+// computes each map only over the rows and columns its candidate windows read, one row band at a
+// time in reused per-thread buffers, with exactly the values of the whole-image maps.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -91,8 +96,38 @@ double ncc_reference(const cv::Mat & image, const cv::Mat & templ, cv::Point top
   Channel channel, double min_depth_std = 0.003);
 
 /// Response maps of every dictionary entry on one image: ncc_map followed by a 7x7 max filter.
+/// The template-independent half of the NCC (window norm, depth median) is computed once per
+/// (channel, template size) and shared by every entry of that size.
 /// The response of entry k at a window with top-left (x, y) is maps[k](y + off.y, x + off.x).
 std::vector<cv::Mat> response_maps(const ChannelImages & channels, const PatchDictionary & dict);
+
+/// Features of many windows at once (the detector's path), column-major: element
+/// k * windows.size() + i is entry k's response for the window with top-left windows[i] (what
+/// sample_features gives from response_maps). Each entry's map is computed only over the region
+/// the windows read (their bounding box shifted by the entry's offset, plus the max filter's
+/// radius; the candidates left after depth pruning), in reused per-thread buffers, and not kept.
+/// Positions outside the image give 0.
+std::vector<float> window_features(const ChannelImages & channels, const PatchDictionary & dict,
+  const std::vector<cv::Point> & windows);
+
+/// What window_features shares between calls on one image (integral images, depth medians): build
+/// it once per pyramid level and ask for the features of its windows in chunks (row bands keep
+/// the temporary maps small). Holds references to `channels` and `dict`.
+class ResponseEngine
+{
+public:
+  ResponseEngine(const ChannelImages & channels, const PatchDictionary & dict);
+  ~ResponseEngine();
+  ResponseEngine(const ResponseEngine &) = delete;
+  ResponseEngine & operator=(const ResponseEngine &) = delete;
+  /// As the free window_features() on this engine's image.
+  std::vector<float> window_features(const std::vector<cv::Point> & windows) const;
+
+  struct Impl;
+
+private:
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Feature vector (one response per entry) of the window with top-left `window_top_left`.
 /// Positions outside a map give 0.

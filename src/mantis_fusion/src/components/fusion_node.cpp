@@ -47,6 +47,11 @@ std::unique_ptr<sensor_msgs::msg::Image> to_image(const cv::Mat & m, const std::
 FusionNode::Params FusionNode::declare_params()
 {
   Params p;
+  p.input = declare_parameter<std::string>("input", p.input);
+  if (p.input != "depth" && p.input != "points") {
+    throw std::invalid_argument(get_fully_qualified_name() + ": parameter 'input' must be \"depth\" "
+            "(/scanner/depth) or \"points\" (/scanner/points), got '" + p.input + "'");
+  }
   p.mrf_budget_s = declare_parameter<double>("mrf.budget_s", p.mrf_budget_s);
   p.mrf_max_cg_iterations = declare_parameter<int64_t>("mrf.max_cg_iterations", p.mrf_max_cg_iterations);
   p.smoothness_weight = declare_parameter<double>("mrf.smoothness_weight", p.smoothness_weight);
@@ -80,12 +85,22 @@ FusionNode::FusionNode(const mantis::NodeOptions & options)
   normals_pub_ = create_publisher<Image>("/fusion/normals", qos);
   points_pub_ = create_publisher<sensor_msgs::msg::PointCloud2>("/fusion/points", qos);
   planes_pub_ = create_publisher<mantis_msgs::msg::PlaneArray>("/fusion/planes", qos);
-  sync_.register_callback([this](const std::shared_ptr<const Image> & image,
-    const std::shared_ptr<const Image> & depth) {fuse(image, depth);});
-  image_sub_ = create_subscription<Image>("/camera/image_raw", qos,
-      [this](std::shared_ptr<const Image> m) {sync_.add<0>(std::move(m));});
-  depth_sub_ = create_subscription<Image>("/scanner/depth", qos,
-      [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
+  const bool points = params_.input == "points";
+  if (points) {
+    cloud_sync_.register_callback([this](const std::shared_ptr<const Image> & image,
+      const std::shared_ptr<const PointCloud2> & cloud) {fuse_cloud(image, cloud);});
+    image_sub_ = create_subscription<Image>("/camera/image_raw", qos,
+        [this](std::shared_ptr<const Image> m) {cloud_sync_.add<0>(std::move(m));});
+    cloud_sub_ = create_subscription<PointCloud2>("/scanner/points", qos,
+        [this](std::shared_ptr<const PointCloud2> m) {cloud_sync_.add<1>(std::move(m));});
+  } else {
+    sync_.register_callback([this](const std::shared_ptr<const Image> & image,
+      const std::shared_ptr<const Image> & depth) {fuse(image, depth);});
+    image_sub_ = create_subscription<Image>("/camera/image_raw", qos,
+        [this](std::shared_ptr<const Image> m) {sync_.add<0>(std::move(m));});
+    depth_sub_ = create_subscription<Image>("/scanner/depth", qos,
+        [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
+  }
   info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", qos,
       [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {
         info_ = std::move(m);
@@ -95,6 +110,10 @@ FusionNode::FusionNode(const mantis::NodeOptions & options)
           auto image = std::move(pending_image_);
           auto depth = std::move(pending_depth_);
           fuse(image, depth);
+        } else if (pending_image_ && pending_cloud_) {
+          auto image = std::move(pending_image_);
+          auto cloud = std::move(pending_cloud_);
+          fuse_cloud(image, cloud);
         }
       });
 }
@@ -118,7 +137,50 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
   }
   last_image_.store(image.get());
   last_depth_.store(depth_msg.get());
-  const cv::Mat depth = wrap(*depth_msg, CV_32FC1);
+  fuse_depth(*image, wrap(*depth_msg, CV_32FC1), depth_msg->header);
+}
+
+void FusionNode::fuse_cloud(const std::shared_ptr<const Image> & image,
+  const std::shared_ptr<const PointCloud2> & cloud)
+{
+  if (!info_) {
+    MANTIS_INFO(get_logger(), "no /camera/camera_info yet; the frame is fused when it arrives");
+    pending_image_ = image;
+    pending_cloud_ = cloud;
+    return;
+  }
+  const sensor_msgs::msg::PointField * z = nullptr;
+  for (const auto & f : cloud->fields) {
+    if (f.name == "z") {z = &f;}
+  }
+  if (z == nullptr || z->datatype != sensor_msgs::msg::PointField::FLOAT32 || cloud->is_bigendian ||
+    cloud->width != image->width || cloud->height != image->height ||
+    z->offset + 4 > cloud->point_step || cloud->row_step < cloud->point_step * cloud->width ||
+    cloud->data.size() < static_cast<std::size_t>(cloud->row_step) * cloud->height)
+  {
+    MANTIS_ERROR_THROTTLE(get_logger(), 2000,
+      "/scanner/points must be an organised little-endian cloud on the image raster ({}x{}) with a "
+      "float32 field 'z' (got {}x{}, point_step {}, {} field(s)); frame skipped",
+      image->width, image->height, cloud->width, cloud->height, cloud->point_step, cloud->fields.size());
+    return;
+  }
+  last_image_.store(image.get());
+  last_cloud_.store(cloud.get());
+  // The z field is the depth image (NaN = no return), read in place row by row.
+  cv::Mat depth(static_cast<int>(cloud->height), static_cast<int>(cloud->width), CV_32FC1);
+  for (uint32_t r = 0; r < cloud->height; ++r) {
+    const uint8_t * src = cloud->data.data() + static_cast<std::size_t>(r) * cloud->row_step + z->offset;
+    float * dst = depth.ptr<float>(static_cast<int>(r));
+    for (uint32_t c = 0; c < cloud->width; ++c) {
+      std::memcpy(dst + c, src + static_cast<std::size_t>(c) * cloud->point_step, 4);
+    }
+  }
+  fuse_depth(*image, depth, cloud->header);
+}
+
+void FusionNode::fuse_depth(const Image & image_msg, const cv::Mat & depth, const std_msgs::msg::Header & header)
+{
+  const Image * image = &image_msg;
   cv::Mat guide;
   if (image->encoding == "rgb8") {
     cv::cvtColor(wrap(*image, CV_8UC3), guide, cv::COLOR_RGB2BGR);
@@ -157,7 +219,6 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
       static_cast<float>(params_.up_in_camera[1]), static_cast<float>(params_.up_in_camera[2])).normalized();
   const SupportSurfaces support = find_support_surfaces(planes, sp);
 
-  const auto & header = depth_msg->header;
   depth_pub_->publish(to_image(dense, "32FC1", header));
   normals_pub_->publish(to_image(normals.normals, "32FC3", header));
 
