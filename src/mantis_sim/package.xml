@@ -13,6 +13,8 @@
   <depend>yaml-cpp</depend>
   <depend>libcli11-dev</depend>
   <depend>libtbb-dev</depend>
+  <depend>liburdfdom-dev</depend>
+  <depend>libfcl-dev</depend>
   <depend>mantis_interfaces</depend>
   <depend>mantis_runtime</depend>
   <depend>mantis_container</depend>

@@ -11,6 +11,7 @@
 #include "mantis_sim/generator.hpp"
 #include "mantis_sim/laser_scanner.hpp"
 #include "mantis_sim/renderer.hpp"
+#include "mantis_sim/sim_dynamics.hpp"
 #include "mantis_sim/world_yaml.hpp"
 
 namespace
@@ -53,6 +54,8 @@ int main(int argc, char** argv)
   app.add_flag("--no-shadows", no_shadows, "render without shadow rays (for comparison)");
   app.add_option("--world", world_path, "world YAML (default: generated office world, --seed)");
   app.add_option("--seed", seed, "generator seed when no --world is given")->default_val(4);
+  std::string urdf_path = MANTIS_SIM_ROBOT_URDF;
+  app.add_option("--urdf", urdf_path, "robot URDF for the dynamics step timing")->default_val(urdf_path);
   CLI11_PARSE(app, argc, argv);
   try {
     mantis_sim::World world;
@@ -106,6 +109,23 @@ int main(int argc, char** argv)
       sweep_times.push_back(seconds_since(t0));
       sweep_cpu.push_back(cpu_seconds() - c0);
     }
+    // One SimDynamics step (base, doors, arm following a trajectory, contact checks) at 50 Hz.
+    std::vector<double> dyn_times;
+    {
+      mantis_sim::World dyn_world = world;
+      mantis_sim::SimDynamics dyn(dyn_world, {}, pose, mantis_sim::ArmModel::from_urdf_file(urdf_path));
+      mantis_sim::ArmTrajectory tr;
+      tr.joint_names = dyn.arm_model().joint_names();
+      tr.points = {{{0.8, 1.0, 0.9, 0.3, -0.5, 0.4}, 4.0}, {{-0.8, 0.6, 1.4, -0.3, 0.5, -0.4}, 8.0}};
+      dyn.arm().set_trajectory(tr);
+      for (int k = 0; k < 500; ++k) {
+        t0 = std::chrono::steady_clock::now();
+        const auto r = dyn.step({0.0, 0.3}, 0.02);
+        dyn_times.push_back(seconds_since(t0));
+        checksum += r.contacts.size();
+      }
+    }
+    const double dyn_us = 1e6 * median(dyn_times);
     const double frame_ms = 1e3 * median(with_boxes);
     const double image_ms = 1e3 * median(image_only);
     const double sweep_s = median(sweep_times);
@@ -118,9 +138,9 @@ int main(int argc, char** argv)
         "{\"threads\": %d, \"width\": %d, \"height\": %d, \"triangles\": %zu, \"scene_build_s\": %.4f, "
         "\"camera_frame_ms\": %.3f, \"camera_frame_no_boxes_ms\": %.3f, \"camera_frame_cpu_per_thread_ms\": %.3f, "
         "\"camera_frame_target_ms\": 50, \"sweep_frames\": %d, \"sweep_s\": %.4f, \"sweep_cpu_per_thread_s\": %.4f, "
-        "\"sweep_target_s\": 3, \"sweep_frames_per_s\": %.1f, \"checksum\": %zu}\n",
+        "\"sweep_target_s\": 3, \"sweep_frames_per_s\": %.1f, \"dynamics_step_us\": %.1f, \"checksum\": %zu}\n",
         threads, K.width, K.height, renderer.triangle_count(), build_s, frame_ms, image_ms, frame_cpu_ms, lp.frames,
-        sweep_s, sweep_cpu_s, lp.frames / sweep_s, checksum);
+        sweep_s, sweep_cpu_s, lp.frames / sweep_s, dyn_us, checksum);
     } else {
       std::printf("mantis_sim benchmark (%d threads, world '%s', %zu triangles, scene build %.3f s)\n", threads,
                   world.name.c_str(), renderer.triangle_count(), build_s);
@@ -131,6 +151,7 @@ int main(int argc, char** argv)
       std::printf("%-44s %9.1f /s\n", "sweep frames per second", lp.frames / sweep_s);
       std::printf("%-44s %8.2f ms\n", "camera frame CPU time / threads", frame_cpu_ms);
       std::printf("%-44s %9.3f s\n", "laser sweep CPU time / threads", sweep_cpu_s);
+      std::printf("%-44s %8.1f us\n", "dynamics step (base, doors, arm, contacts)", dyn_us);
     }
     return 0;
   } catch (const std::exception& e) {

@@ -68,6 +68,12 @@ bool DiffDriveBase::is_free(const Pose2D& p) const
   return collision(p, &door) < 0 && door < 0;
 }
 
+bool DiffDriveBase::leaf_blocked(size_t door_index, double angle) const
+{
+  return door_leaf_footprint(world_, door_index, angle).distance(Eigen::Vector2d(pose_.x, pose_.y)) <
+         params_.radius;
+}
+
 BaseStepResult DiffDriveBase::step(const Twist2D& cmd, double dt)
 {
   if (!(dt > 0 && dt < 10)) {
@@ -105,14 +111,19 @@ BaseStepResult DiffDriveBase::step(const Twist2D& cmd, double dt)
       const Eigen::Vector2d motion(next.x - pose_.x, next.y - pose_.y);
       const bool pushing = motion.dot(g.wall_normal * g.opening_side) > 0;
       bool opened = false;
-      if (!d.latched && !d.locked && pushing) {
+      const bool can_swing = doors_ ? doors_->free_to_swing(static_cast<size_t>(door)) : (!d.latched && !d.locked);
+      if (can_swing && pushing) {
         const Eigen::Vector2d c(next.x, next.y);
         constexpr int kSteps = 360;  // 0.25 deg
         const int first = static_cast<int>(std::ceil(d.open_angle / (M_PI / 2) * kSteps));
         for (int j = first; j <= kSteps; ++j) {
           const double a = std::max(d.open_angle, M_PI / 2 * j / kSteps);
           if (door_leaf_footprint(world_, door, a).distance(c) >= params_.radius) {
-            d.open_angle = a;
+            if (doors_) {
+              doors_->push_to(static_cast<size_t>(door), a, h);
+            } else {
+              d.open_angle = a;
+            }
             opened = true;
             break;
           }

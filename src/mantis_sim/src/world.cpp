@@ -94,7 +94,7 @@ bool press_door_handle(World& world, size_t door_index, double lever_angle)
   }
   Door& d = world.doors[door_index];
   d.lever_angle = lever_angle;
-  if (lever_angle >= kLatchReleaseAngle && !d.locked) {
+  if (lever_angle >= d.latch_release_angle && !d.locked) {
     d.latched = false;
   }
   return !d.latched && !d.locked;

@@ -344,7 +344,7 @@ World parse_world(const std::string& yaml_text, const std::string& source_name)
     r.require_map(n, p);
     r.known_keys(n, p,
                  {"id", "doorway", "hinge", "swing", "thickness", "handle", "latched", "locked", "open_angle",
-                  "material"});
+                  "material", "mass", "hinge_damping", "latch_release_angle"});
     Door d;
     d.id = r.req_string(n, "id", p);
     d.doorway = r.req_string(n, "doorway", p);
@@ -355,16 +355,20 @@ World parse_world(const std::string& yaml_text, const std::string& source_name)
     d.locked = r.boolean_or(n, "locked", p, false);
     d.open_angle = r.number_or(n, "open_angle", p, 0.0, M_PI / 2.0 + 1e-9, 0.0);
     d.material = r.req_string(n, "material", p);
+    d.mass = r.number_or(n, "mass", p, 1.0, 500.0, d.mass);
+    d.hinge_damping = r.number_or(n, "hinge_damping", p, 0.0, 1000.0, d.hinge_damping);
+    d.latch_release_angle = r.number_or(n, "latch_release_angle", p, 0.05, kMaxLeverAngle, d.latch_release_angle);
     const YAML::Node h = n["handle"];
     if (h.IsDefined()) {
       const std::string hp = p + ".handle";
       r.require_map(h, hp);
-      r.known_keys(h, hp, {"height", "length", "edge_offset", "standoff", "diameter"});
+      r.known_keys(h, hp, {"height", "length", "edge_offset", "standoff", "diameter", "stiffness"});
       d.handle.height = r.number_or(h, "height", hp, 0.5, 1.5, d.handle.height);
       d.handle.length = r.number_or(h, "length", hp, 0.05, 0.3, d.handle.length);
       d.handle.edge_offset = r.number_or(h, "edge_offset", hp, 0.02, 0.3, d.handle.edge_offset);
       d.handle.standoff = r.number_or(h, "standoff", hp, 0.02, 0.15, d.handle.standoff);
       d.handle.diameter = r.number_or(h, "diameter", hp, 0.005, 0.05, d.handle.diameter);
+      d.handle.stiffness = r.number_or(h, "stiffness", hp, 0.1, 100.0, d.handle.stiffness);
     }
     w.doors.push_back(d);
   }
@@ -561,6 +565,19 @@ void validate_world(const World& w, const std::string& src)
     if (d.handle.height > w.doorway(d.doorway).height - 0.1) {
       fail(p + ".handle.height", "handle must be at least 0.1 m below the top of the doorway");
     }
+    if (!(d.mass >= 1.0 && d.mass <= 500.0)) {
+      fail(p + ".mass", "expected a leaf mass in [1, 500] kg, got " + std::to_string(d.mass));
+    }
+    if (!(d.hinge_damping >= 0.0 && d.hinge_damping <= 1000.0)) {
+      fail(p + ".hinge_damping", "expected [0, 1000] N m s/rad, got " + std::to_string(d.hinge_damping));
+    }
+    if (!(d.latch_release_angle >= 0.05 && d.latch_release_angle <= kMaxLeverAngle)) {
+      fail(p + ".latch_release_angle", "expected [0.05, " + std::to_string(kMaxLeverAngle) + "] rad, got " +
+                                           std::to_string(d.latch_release_angle));
+    }
+    if (!(d.handle.stiffness >= 0.1 && d.handle.stiffness <= 100.0)) {
+      fail(p + ".handle.stiffness", "expected [0.1, 100] N m/rad, got " + std::to_string(d.handle.stiffness));
+    }
   }
   for (size_t i = 0; i < w.furniture.size(); ++i) {
     const Furniture& f = w.furniture[i];
@@ -688,12 +705,27 @@ std::string world_to_yaml(const World& w)
     e << YAML::Key << "locked" << YAML::Value << d.locked;
     e << YAML::Key << "open_angle" << YAML::Value << num(d.open_angle);
     e << YAML::Key << "material" << YAML::Value << d.material;
+    // Dynamics fields are written only when they differ from the defaults, so worlds
+    // written before they existed stay byte-identical.
+    const Door defaults;
+    if (d.mass != defaults.mass) {
+      e << YAML::Key << "mass" << YAML::Value << num(d.mass);
+    }
+    if (d.hinge_damping != defaults.hinge_damping) {
+      e << YAML::Key << "hinge_damping" << YAML::Value << num(d.hinge_damping);
+    }
+    if (d.latch_release_angle != defaults.latch_release_angle) {
+      e << YAML::Key << "latch_release_angle" << YAML::Value << num(d.latch_release_angle);
+    }
     e << YAML::Key << "handle" << YAML::Value << YAML::Flow << YAML::BeginMap;
     e << YAML::Key << "height" << YAML::Value << num(d.handle.height);
     e << YAML::Key << "length" << YAML::Value << num(d.handle.length);
     e << YAML::Key << "edge_offset" << YAML::Value << num(d.handle.edge_offset);
     e << YAML::Key << "standoff" << YAML::Value << num(d.handle.standoff);
     e << YAML::Key << "diameter" << YAML::Value << num(d.handle.diameter);
+    if (d.handle.stiffness != defaults.handle.stiffness) {
+      e << YAML::Key << "stiffness" << YAML::Value << num(d.handle.stiffness);
+    }
     e << YAML::EndMap << YAML::EndMap;
   }
   e << YAML::EndSeq;

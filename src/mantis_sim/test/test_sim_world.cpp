@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "diagnostic_msgs/msg/diagnostic_array.hpp"
 #include "geometry_msgs/msg/twist.hpp"
+#include "sensor_msgs/msg/joint_state.hpp"
+#include "trajectory_msgs/msg/joint_trajectory.hpp"
 #include "mantis_msgs/msg/stripe_frame.hpp"
 #include "mantis_msgs/msg/sweep_info.hpp"
 #include "mantis_msgs/srv/scan.hpp"
@@ -177,6 +180,44 @@ TEST(SimWorld, SweepFramesAndInfoAreStampedOnTheSimClock)
   EXPECT_NEAR(T_map_base.translation().y(), pose[1], 1e-6);
   ex.remove_node(probe);
   ex.remove_node(sim);
+}
+
+TEST(SimWorld, ArmFollowsJointTrajectoryAndDoorStatesArePublished)
+{
+  auto ctx = make_context();
+  auto sim = std::make_shared<mantis_sim::SimWorld>(sim_options(ctx, 4.0));
+  auto probe = std::make_shared<mantis::Node>("probe", mantis::NodeOptions().context(ctx));
+  std::shared_ptr<const sensor_msgs::msg::JointState> js;
+  std::shared_ptr<const diagnostic_msgs::msg::DiagnosticArray> doors;
+  auto js_sub = probe->create_subscription<sensor_msgs::msg::JointState>("/joint_states",
+      mantis::QoS(10).reliable(), [&](std::shared_ptr<const sensor_msgs::msg::JointState> m) {js = m;});
+  auto doors_sub = probe->create_subscription<diagnostic_msgs::msg::DiagnosticArray>("/sim/door_states",
+      mantis::QoS(10).reliable(), [&](std::shared_ptr<const diagnostic_msgs::msg::DiagnosticArray> m) {doors = m;});
+  auto traj_pub = probe->create_publisher<trajectory_msgs::msg::JointTrajectory>("/arm/joint_trajectory",
+      mantis::QoS(10).reliable());
+  mantis::SingleThreadedExecutor ex(ctx);
+  ex.add_node(sim);
+  ex.add_node(probe);
+  ASSERT_TRUE(spin_until(ex, [&] {return js != nullptr && doors != nullptr;}, 10s));
+  ASSERT_EQ(js->name.size(), 8u);
+  EXPECT_EQ(js->name[2], "shoulder_pan_joint");
+  EXPECT_EQ(js->velocity.size(), js->name.size());
+  ASSERT_EQ(doors->status.size(), 4u);  // office4 has four doors, all closed
+  EXPECT_EQ(doors->status[0].name, "door00");
+  EXPECT_EQ(doors->status[0].values[0].key, "open_angle");
+  EXPECT_EQ(std::stod(doors->status[0].values[0].value), 0.0);
+  trajectory_msgs::msg::JointTrajectory tr;
+  tr.joint_names = {"shoulder_pan_joint"};
+  tr.points.resize(1);
+  tr.points[0].positions = {0.6};
+  tr.points[0].time_from_start.sec = 1;
+  traj_pub->publish(tr);
+  double max_speed = 0.0;
+  ASSERT_TRUE(spin_until(ex, [&] {
+      max_speed = std::max(max_speed, std::abs(js->velocity[2]));
+      return std::abs(js->position[2] - 0.6) < 2e-3;
+    }, 20s));
+  EXPECT_LE(max_speed, 1.5 + 1e-9);  // shoulder pan velocity limit in mantis.urdf
 }
 
 TEST(SimWorld, MissingWorldFileIsRejectedNamingIt)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mantis_sim/door_dynamics.hpp"
 #include "mantis_sim/map_export.hpp"
 #include "mantis_sim/world.hpp"
 
@@ -70,6 +71,15 @@ public:
   /// True when the footprint at `p` touches no obstacle.
   bool is_free(const Pose2D& p) const;
 
+  /// Route door pushes through `doors` (borrowed, built on the same World; nullptr = the
+  /// kinematic default): the base then opens a door that doors->free_to_swing() allows and
+  /// gives the leaf the angular velocity of the push (DoorDynamics::push_to), so it swings on
+  /// under its damping after the base stops.
+  void set_door_dynamics(DoorDynamics* doors) { doors_ = doors; }
+  /// True when the leaf of door `door_index` at `angle` would touch the base footprint
+  /// (a DoorDynamics leaf blocker, so a swinging leaf stops at the base).
+  bool leaf_blocked(size_t door_index, double angle) const;
+
 private:
   /// Index into obstacles_ of the first obstacle the footprint at p touches, -1 none; doors included.
   int collision(const Pose2D& p, int* door_index) const;
@@ -79,6 +89,7 @@ private:
   Odometry odom_;
   std::vector<Box2D> statics_;
   std::mt19937 rng_;
+  DoorDynamics* doors_ = nullptr;
 };
 
 }  // namespace mantis_sim

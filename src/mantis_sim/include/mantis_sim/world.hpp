@@ -86,6 +86,9 @@ struct DoorHandle
   double edge_offset = 0.065; ///< lever axis distance from the leaf's free edge [m]
   double standoff = 0.06;     ///< lever distance from the leaf face [m]
   double diameter = 0.02;     ///< lever bar thickness [m]
+  /// Return spring of the lever [N m/rad]: a press torque tau turns it down to tau / stiffness
+  /// (door_dynamics.hpp), up to kMaxLeverAngle.
+  double stiffness = 2.5;
 };
 
 /// A hinged door leaf in a doorway.
@@ -105,11 +108,19 @@ struct Door
   bool locked = false;
   double open_angle = 0.0;
   std::string material;
+  /// Leaf mass [kg]; the leaf is a uniform plate rotating about its hinge edge
+  /// (moment of inertia mass * width^2 / 3). Used by DoorDynamics.
+  double mass = 25.0;
+  /// Viscous hinge damping [N m s/rad] (torque -damping * angular velocity).
+  double hinge_damping = 6.0;
+  /// Lever angle [rad] at or beyond which the latch of an unlocked door is withdrawn.
+  double latch_release_angle = 0.35;
   /// Runtime state, not stored in world files: how far the lever is pressed down [rad].
   double lever_angle = 0.0;
 };
 
-/// Lever angle [rad] at which the latch of an unlocked door is withdrawn.
+/// Default lever angle [rad] at which the latch of an unlocked door is withdrawn
+/// (Door::latch_release_angle holds the per-door value).
 constexpr double kLatchReleaseAngle = 0.35;
 /// Largest lever angle [rad] (the lever's mechanical stop).
 constexpr double kMaxLeverAngle = 0.8;
@@ -228,7 +239,7 @@ struct DoorGeometry
 DoorGeometry door_geometry(const World& world, const Door& door);
 
 /// Door mechanics for the arm: press the lever of door `door_index` to `lever_angle`
-/// (0 = rest .. kMaxLeverAngle). At or beyond kLatchReleaseAngle the latch of an
+/// (0 = rest .. kMaxLeverAngle). At or beyond the door's latch_release_angle the latch of an
 /// unlocked door is withdrawn (`latched` becomes false and stays so: the simulated
 /// doors have no closing spring, so they do not re-latch). Returns true when the
 /// door is then free to swing. Throws std::out_of_range / std::invalid_argument for

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "diagnostic_msgs/msg/diagnostic_array.hpp"
 #include "geometry_msgs/msg/twist.hpp"
 #include "mantis_container/component.hpp"
 #include "mantis_msgs/msg/stripe_frame.hpp"
@@ -23,6 +24,7 @@
 #include "mantis_sim/laser_scanner.hpp"
 #include "mantis_sim/lidar.hpp"
 #include "mantis_sim/renderer.hpp"
+#include "mantis_sim/sim_dynamics.hpp"
 #include "mantis_sim/world_yaml.hpp"
 #include "nav_msgs/msg/odometry.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
@@ -32,6 +34,7 @@
 #include "sensor_msgs/msg/laser_scan.hpp"
 #include "std_srvs/srv/trigger.hpp"
 #include "tf2_msgs/msg/tf_message.hpp"
+#include "trajectory_msgs/msg/joint_trajectory.hpp"
 #include "vision_msgs/msg/detection2_d_array.hpp"
 #include "mantis_sim/objects.hpp"
 
@@ -45,6 +48,15 @@ std::string default_world_path()
     if (std::filesystem::exists(p)) {return p.string();}
   }
   return std::string(MANTIS_SIM_INSTALLED_WORLDS_DIR) + "/office4.yaml";
+}
+
+std::string default_robot_urdf_path()
+{
+  for (const char * dir : {MANTIS_SIM_INSTALLED_ROBOT_DIR, MANTIS_SIM_SOURCE_ROBOT_DIR}) {
+    const std::filesystem::path p = std::filesystem::path(dir) / "mantis.urdf";
+    if (std::filesystem::exists(p)) {return p.string();}
+  }
+  return std::string(MANTIS_SIM_INSTALLED_ROBOT_DIR) + "/mantis.urdf";
 }
 
 namespace
@@ -127,7 +139,8 @@ struct SimWorld::State
 {
   World world;
   std::unique_ptr<Renderer> renderer;
-  std::unique_ptr<DiffDriveBase> base;
+  std::unique_ptr<SimDynamics> dyn;  ///< base, doors, arm and their contacts
+  bool had_contacts = false;
   BaseParams base_params;
   LidarParams lidar_params;
   CameraIntrinsics intrinsics;
@@ -158,7 +171,10 @@ struct SimWorld::State
   std::shared_ptr<mantis::Publisher<StripeFrame>> frame_pub;
   std::shared_ptr<mantis::Publisher<SweepInfo>> sweep_info_pub;
   std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection2DArray>> truth_pub;
+  std::shared_ptr<mantis::Publisher<diagnostic_msgs::msg::DiagnosticArray>> contacts_pub;
+  std::shared_ptr<mantis::Publisher<diagnostic_msgs::msg::DiagnosticArray>> doors_pub;
   std::shared_ptr<mantis::Subscription<geometry_msgs::msg::Twist>> cmd_sub;
+  std::shared_ptr<mantis::Subscription<trajectory_msgs::msg::JointTrajectory>> trajectory_sub;
   std::shared_ptr<mantis::Service<std_srvs::srv::Trigger>> teleport_srv;
   std::shared_ptr<mantis::Service<mantis_msgs::srv::Scan>> sweep_srv;
   std::shared_ptr<mantis::TimerBase> step_timer;
@@ -175,6 +191,7 @@ SimWorld::Params SimWorld::declare_params(mantis::Node & node)
 {
   Params p;
   p.world = node.declare_parameter<std::string>("world", "");
+  p.robot_urdf = node.declare_parameter<std::string>("robot_urdf", "");
   p.rate_hz = node.declare_parameter("rate_hz", p.rate_hz);
   p.real_time_factor = node.declare_parameter("real_time_factor", p.real_time_factor);
   p.seed = node.declare_parameter<int64_t>("seed", p.seed);
@@ -191,6 +208,10 @@ SimWorld::Params SimWorld::declare_params(mantis::Node & node)
   p.publish_map_tf = node.declare_parameter("publish_map_tf", p.publish_map_tf);
   const std::string who = "SimWorld '" + node.get_name() + "': parameter ";
   if (p.world.empty()) {p.world = default_world_path();}
+  if (p.robot_urdf.empty()) {p.robot_urdf = default_robot_urdf_path();}
+  if (!std::filesystem::exists(p.robot_urdf)) {
+    throw std::invalid_argument(who + "robot_urdf: file '" + p.robot_urdf + "' does not exist");
+  }
   if (!std::filesystem::exists(p.world)) {
     throw std::invalid_argument(who + "world: file '" + p.world + "' does not exist");
   }
@@ -229,7 +250,7 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
     }
     start = s.world.annotations.desks.front().scan_poses.front();
   }
-  s.base = std::make_unique<DiffDriveBase>(s.world, s.base_params, start);
+  s.dyn = std::make_unique<SimDynamics>(s.world, s.base_params, start, ArmModel::from_urdf_file(params_.robot_urdf));
   s.odom_origin = start;
   s.lidar_every = params_.lidar_rate_hz > 0 ?
     std::max<int64_t>(1, std::llround(params_.rate_hz / params_.lidar_rate_hz)) : 0;
@@ -270,6 +291,26 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
     s.tf_static_pub->publish(tf);
   }
 
+  s.contacts_pub = create_publisher<diagnostic_msgs::msg::DiagnosticArray>("/sim/contacts", reliable(10));
+  s.doors_pub = create_publisher<diagnostic_msgs::msg::DiagnosticArray>("/sim/door_states", reliable(10));
+  s.trajectory_sub = create_subscription<trajectory_msgs::msg::JointTrajectory>("/arm/joint_trajectory",
+      mantis::QoS(10).reliable(), [this](const trajectory_msgs::msg::JointTrajectory & msg) {
+        ArmTrajectory tr;
+        tr.joint_names = msg.joint_names;
+        for (const auto & pt : msg.points) {
+          tr.points.push_back({pt.positions, pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec});
+        }
+        try {
+          state_->dyn->arm().set_trajectory(tr);
+        } catch (const std::invalid_argument & e) {
+          MANTIS_ERROR(get_logger(), "/arm/joint_trajectory rejected: {}", e.what());
+          return;
+        }
+        if (state_->dyn->arm().clamped_points() > 0) {
+          MANTIS_WARN(get_logger(), "/arm/joint_trajectory: {} point(s) clamped to the joint limits",
+            state_->dyn->arm().clamped_points());
+        }
+      });
   s.cmd_sub = create_subscription<geometry_msgs::msg::Twist>("/cmd_vel", mantis::QoS(10).reliable(),
       [this](const geometry_msgs::msg::Twist & t) {
         state_->cmd.linear = t.linear.x;
@@ -292,12 +333,12 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
           return;
         }
         const Pose2D p = desks[static_cast<size_t>(desk)].scan_poses[static_cast<size_t>(pose)];
-        if (!st.base->is_free(p)) {
+        if (!st.dyn->base().is_free(p)) {
           res.success = false;
           res.message = "scan pose of desk " + desks[static_cast<size_t>(desk)].desk + " is not free";
           return;
         }
-        st.base = std::make_unique<DiffDriveBase>(st.world, st.base_params, p);
+        st.dyn->reset_base(p);
         st.odom_origin = p;
         st.cmd = {};
         res.success = true;
@@ -331,7 +372,7 @@ SimWorld::SimWorld(const mantis::NodeOptions & options)
           res.message = e.what();
           return;
         }
-        const Pose2D & p = st.base->pose();
+        const Pose2D & p = st.dyn->base().pose();
         const Eigen::Isometry3d T_world_camera = base_pose_to_isometry(p.x, p.y, p.yaw) *
         st.mount.T_base_camera();
         st.sweep = std::make_unique<LaserSweep>(*st.renderer, st.intrinsics, T_world_camera, lp);
@@ -373,7 +414,7 @@ std::vector<const void *> SimWorld::published_frame_addresses() const
 
 std::vector<double> SimWorld::true_pose() const
 {
-  const Pose2D & p = state_->base->pose();
+  const Pose2D & p = state_->dyn->base().pose();
   return {p.x, p.y, p.yaw};
 }
 
@@ -381,8 +422,14 @@ void SimWorld::step()
 {
   State & s = *state_;
   const double dt = 1.0 / params_.rate_hz;
-  const BaseStepResult r = s.base->step(s.cmd, dt);
-  if (r.pushed_door >= 0) {s.renderer->set_door_angle(static_cast<size_t>(r.pushed_door), r.door_angle);}
+  const SimStepReport r = s.dyn->step(s.cmd, dt);
+  for (const size_t i : r.changed_doors) {
+    // Only moved doors touch the scene, so closed doors leave images byte-identical.
+    const Door & d = s.world.doors[i];
+    const Door & shown = s.renderer->world().doors[i];
+    if (shown.open_angle != d.open_angle) {s.renderer->set_door_angle(i, d.open_angle);}
+    if (shown.lever_angle != d.lever_angle) {s.renderer->set_door_lever(i, d.lever_angle);}
+  }
   ++s.step_index;
   const auto stamp = s.stamp(params_.rate_hz);
 
@@ -390,14 +437,20 @@ void SimWorld::step()
   clock.clock = stamp;
   s.clock_pub->publish(clock);
 
-  const Odometry & o = s.base->odometry();
+  const Odometry & o = s.dyn->base().odometry();
   const Eigen::Isometry3d T_odom_base = base_pose_to_isometry(o.pose.x, o.pose.y, o.pose.yaw);
   tf2_msgs::msg::TFMessage tf;
   tf.transforms.push_back(stamped(T_odom_base, "odom", "base_link", stamp));
   if (params_.publish_map_tf) {
-    const Pose2D & truth = s.base->pose();
+    const Pose2D & truth = s.dyn->base().pose();
     const Eigen::Isometry3d T_map_base = base_pose_to_isometry(truth.x, truth.y, truth.yaw);
     tf.transforms.push_back(stamped(T_map_base * T_odom_base.inverse(), "map", "odom", stamp));
+  }
+  // Arm links from forward kinematics (flat: base_link -> each link of the chain).
+  for (const auto & [link, T_base_link] : s.dyn->arm_model().link_poses(s.dyn->arm().positions())) {
+    if (link != s.dyn->arm_model().root_link()) {
+      tf.transforms.push_back(stamped(T_base_link, s.dyn->arm_model().root_link(), link, stamp));
+    }
   }
   s.tf_pub->publish(tf);
 
@@ -417,10 +470,67 @@ void SimWorld::step()
   js->header.stamp = stamp;
   js->name = {"left_wheel_joint", "right_wheel_joint"};
   js->position = {o.left_wheel, o.right_wheel};
+  const double half_track = s.base_params.wheel_separation / 2;
+  js->velocity = {(o.twist.linear - o.twist.angular * half_track) / s.base_params.wheel_radius,
+    (o.twist.linear + o.twist.angular * half_track) / s.base_params.wheel_radius};
+  const ArmController & arm = s.dyn->arm();
+  for (size_t i = 0; i < arm.positions().size(); ++i) {
+    js->name.push_back(arm.model().joints()[i].name);
+    js->position.push_back(arm.positions()[i]);
+    js->velocity.push_back(arm.velocities()[i]);
+  }
   s.joint_pub->publish(std::move(js));
 
+  if (!r.contacts.empty() || s.had_contacts) {
+    // One status per contact; an empty array once when the last contact ends.
+    auto contacts = std::make_unique<diagnostic_msgs::msg::DiagnosticArray>();
+    contacts->header.stamp = stamp;
+    contacts->header.frame_id = "map";
+    for (const SimContact & c : r.contacts) {
+      diagnostic_msgs::msg::DiagnosticStatus st;
+      st.level = diagnostic_msgs::msg::DiagnosticStatus::WARN;
+      st.name = c.body;
+      st.hardware_id = c.obstacle_id;
+      st.message = c.obstacle_kind;
+      for (const auto & [k, v] : {std::pair<const char *, double>{"x", c.position.x()}, {"y", c.position.y()},
+          {"z", c.position.z()}, {"depth", c.penetration_depth}})
+      {
+        diagnostic_msgs::msg::KeyValue kv;
+        kv.key = k;
+        kv.value = std::to_string(v);
+        st.values.push_back(kv);
+      }
+      contacts->status.push_back(std::move(st));
+    }
+    s.contacts_pub->publish(std::move(contacts));
+    s.had_contacts = !r.contacts.empty();
+  }
+  const int64_t doors_every = std::max<int64_t>(1, std::llround(params_.rate_hz / 10.0));
+  if (!s.world.doors.empty() && (s.step_index % doors_every == 0 || !r.changed_doors.empty())) {
+    auto doors = std::make_unique<diagnostic_msgs::msg::DiagnosticArray>();
+    doors->header.stamp = stamp;
+    doors->header.frame_id = "map";
+    for (size_t i = 0; i < s.world.doors.size(); ++i) {
+      const DoorState ds = s.dyn->doors().state(i);
+      diagnostic_msgs::msg::DiagnosticStatus st;
+      st.name = s.world.doors[i].id;
+      st.message = ds.locked ? "locked" : ds.latched ? "latched" : "unlatched";
+      for (const auto & [k, v] : {std::pair<const char *, double>{"open_angle", ds.angle},
+          {"velocity", ds.velocity}, {"lever_angle", ds.lever_angle}, {"latched", ds.latched ? 1.0 : 0.0},
+          {"locked", ds.locked ? 1.0 : 0.0}, {"held", ds.held ? 1.0 : 0.0}})
+      {
+        diagnostic_msgs::msg::KeyValue kv;
+        kv.key = k;
+        kv.value = std::to_string(v);
+        st.values.push_back(kv);
+      }
+      doors->status.push_back(std::move(st));
+    }
+    s.doors_pub->publish(std::move(doors));
+  }
+
   if (s.lidar_every > 0 && s.step_index % s.lidar_every == 0) {
-    const LaserScan2D l = simulate_lidar(*s.renderer, s.base->pose(), s.lidar_params, s.scan_index++);
+    const LaserScan2D l = simulate_lidar(*s.renderer, s.dyn->base().pose(), s.lidar_params, s.scan_index++);
     auto scan = std::make_unique<sensor_msgs::msg::LaserScan>();
     scan->header.stamp = stamp;
     scan->header.frame_id = "laser_link";
@@ -435,7 +545,7 @@ void SimWorld::step()
     s.scan_pub->publish(std::move(scan));
   }
   if (s.camera_every > 0 && s.step_index % s.camera_every == 0) {
-    const Pose2D & p = s.base->pose();
+    const Pose2D & p = s.dyn->base().pose();
     const RenderResult rr = s.renderer->render(s.intrinsics,
         base_pose_to_isometry(p.x, p.y, p.yaw) * s.mount.T_base_camera());
     s.image_pub->publish(std::make_unique<sensor_msgs::msg::Image>(to_image(rr.rgb, stamp)));

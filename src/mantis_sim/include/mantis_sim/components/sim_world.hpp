@@ -5,13 +5,22 @@
 //     /clock                 rosgraph_msgs/msg/Clock         ClockQoS (best effort, keep_last 1)
 //     /tf                    tf2_msgs/msg/TFMessage          keep_last 100, reliable   odom -> base_link, and
 //                            map -> odom when publish_map_tf (the simulator as a perfect localiser:
-//                            map -> base_link is the true pose, whatever the odometry's slip)
+//                            map -> base_link is the true pose, whatever the odometry's slip), and
+//                            base_link -> each arm link of the URDF chain (forward kinematics)
 //     /tf_static             tf2_msgs/msg/TFMessage          keep_last 1, reliable, transient_local
 //                            base_link -> camera_link -> camera_optical_frame, base_link -> laser_stage
 //                            (nominal laser origin), base_link -> laser_link (2-D LIDAR)
 //     /odom                  nav_msgs/msg/Odometry           keep_last 10, reliable  (wheel odometry)
 //     /scan                  sensor_msgs/msg/LaserScan       SensorDataQoS            frame laser_link
-//     /joint_states          sensor_msgs/msg/JointState      keep_last 10  left/right wheel angles
+//     /joint_states          sensor_msgs/msg/JointState      keep_last 10  left/right wheel angles and the
+//                            arm's six joints (position, velocity; names as in the URDF)
+//     /sim/contacts          diagnostic_msgs/msg/DiagnosticArray keep_last 10, reliable: each step with
+//                            contacts (and once, empty, when they end): per contact name = "base" or the
+//                            arm link, hardware_id = obstacle id, message = wall | furniture | door,
+//                            values x, y, z (map frame), depth [m]
+//     /sim/door_states       diagnostic_msgs/msg/DiagnosticArray keep_last 10, reliable, 10 Hz and when a
+//                            door moved. EVALUATION ONLY: per door name = id, message = locked | latched |
+//                            unlatched, values open_angle, velocity, lever_angle, latched, locked, held
 //     /camera/image_raw      sensor_msgs/msg/Image           SensorDataQoS (rgb8)  only when camera_rate_hz > 0
 //     /camera/camera_info    sensor_msgs/msg/CameraInfo      SensorDataQoS         only when camera_rate_hz > 0
 //     /scanner/stripe_frames mantis_msgs/msg/StripeFrame     keep_last 64, reliable: per sweep one ambient
@@ -30,6 +39,10 @@
 //   subscribes
 //     /cmd_vel               geometry_msgs/msg/Twist         keep_last 10 (linear.x, angular.z; held until
 //                                                            the next message)
+//     /arm/joint_trajectory  trajectory_msgs/msg/JointTrajectory keep_last 10, reliable: replaces the arm's
+//                            trajectory (positions and time_from_start are used; velocity and
+//                            acceleration limits are enforced, out-of-limit points clamped with a warning,
+//                            invalid trajectories rejected with an error log)
 //   services
 //     ~/teleport             std_srvs/srv/Trigger            places the robot at scan pose
 //                            `teleport_pose` of desk `teleport_desk` (parameters, settable at run time);
@@ -40,6 +53,7 @@
 //                            at once with sweep_id (success = false while another sweep is running)
 //   parameters
 //     world            string  ""       world YAML (absolute path; "" = the installed office4.yaml)
+//     robot_urdf       string  ""       robot URDF ("" = the installed mantis.urdf)
 //     rate_hz          double  50       simulation steps per simulated second (fixed step 1/rate_hz)
 //     real_time_factor double  1.0      simulated seconds per wall second (timers run at rate_hz * rtf)
 //     seed             int     0        noise seed (odometry slip, LIDAR, scanner frames)
@@ -77,6 +91,7 @@ public:
   struct Params
   {
     std::string world;
+    std::string robot_urdf;
     double rate_hz = 50.0;
     double real_time_factor = 1.0;
     int64_t seed = 0;
@@ -113,5 +128,7 @@ private:
 
 /// The world file used when the `world` parameter is empty.
 std::string default_world_path();
+/// The robot URDF used when the `robot_urdf` parameter is empty.
+std::string default_robot_urdf_path();
 
 }  // namespace mantis_sim
