@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "mantis_sim/map_export.hpp"
+#include "mantis_sim/objects.hpp"
 #include "scene_meshes.hpp"
 
 namespace mantis_sim
@@ -84,6 +85,16 @@ ArmCollisionChecker::ArmCollisionChecker(const World& world, const ArmModel& mod
       T.translation() = center;
       I.statics.push_back(box(half, T_map_f * T, f.id, "furniture"));
     }
+  }
+  // Objects on desks and shelves (and pictures on walls): the oriented bounds of their meshes.
+  for (const SceneObject& o : world.objects) {
+    const auto [lo, hi] = make_object_mesh(o).bounds();
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = pose_rotation(o.pose);
+    T.translation() = o.pose.position;
+    T.translate(((lo + hi) / 2).cast<double>());
+    const Eigen::Vector3d half = ((hi - lo) / 2).cast<double>().cwiseMax(Eigen::Vector3d::Constant(1e-4));
+    I.statics.push_back(box(half, T, o.id, "object"));
   }
   for (const LinkCollision& c : I.model.collisions()) {
     Shape s;

@@ -5,6 +5,7 @@
 
 #include "mantis_sim/arm.hpp"
 #include "mantis_sim/arm_contacts.hpp"
+#include "mantis_sim/objects.hpp"
 #include "mantis_sim/camera.hpp"
 #include "test_worlds.hpp"
 
@@ -225,6 +226,52 @@ TEST(Arm, MovingIntoADeskReportsAContact)
     }
   }
   EXPECT_TRUE(desk_hit);
+}
+
+TEST(Arm, AMugOnTheDeskIsHitBeforeTheDeskTop)
+{
+  mantis_sim::World w = mantis_sim::test::box_room(4.0, 4.0);
+  mantis_sim::Furniture desk;
+  desk.id = "desk";
+  desk.type = "desk";
+  desk.pose = {2.0, 2.0, 0.0};
+  desk.size = {1.4, 0.7, 0.75};
+  desk.material = "wood";
+  w.furniture.push_back(desk);
+  const ArmModel m = mantis_arm();
+  const Eigen::Isometry3d T_map_base = mantis_sim::base_pose_to_isometry(1.0, 2.18, 0.0);
+  // The step at which the forearm reaches the bare desk top.
+  auto first_contact = [&](const mantis_sim::World& world, std::vector<mantis_sim::ArmContact>& contacts) {
+      mantis_sim::ArmCollisionChecker checker(world, m);
+      ArmController arm(m, {}, zeros());
+      arm.set_trajectory(to({0.0, 1.2, 0.9, 0.0, 0.0, 0.0}, 2.0));
+      for (int k = 0; k < 300; ++k) {
+        arm.step(0.02);
+        contacts = checker.check(T_map_base, arm.positions());
+        if (!contacts.empty()) {return k;}
+      }
+      return -1;
+    };
+  std::vector<mantis_sim::ArmContact> contacts;
+  const int bare = first_contact(w, contacts);
+  ASSERT_GT(bare, 0);
+  ASSERT_EQ(contacts.front().obstacle_id, "desk");
+  // A mug standing on the desk top where the forearm comes down.
+  const Eigen::Vector3d at = contacts.front().position;
+  mantis_sim::SceneObject mug;
+  mug.id = "mug_under_the_arm";
+  mug.object_class = "mug";
+  mug.params = mantis_sim::sample_object_params("mug", 7);
+  mug.pose.position = {at.x() + 0.02, at.y(), 0.75};
+  mug.support = "desk";
+  w.objects.push_back(mug);
+  const int with_mug = first_contact(w, contacts);
+  ASSERT_GE(with_mug, 0);
+  EXPECT_LT(with_mug, bare);  // the mug stands above the top: it is reached first
+  ASSERT_FALSE(contacts.empty());
+  EXPECT_EQ(contacts.front().obstacle_id, "mug_under_the_arm");
+  EXPECT_EQ(contacts.front().obstacle_kind, "object");
+  EXPECT_GT(contacts.front().position.z(), 0.75);
 }
 
 TEST(Arm, ArmAgainstAClosedDoorReportsTheDoor)

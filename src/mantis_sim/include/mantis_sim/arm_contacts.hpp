@@ -22,8 +22,8 @@ namespace mantis_sim
 struct ArmContact
 {
   std::string link;           ///< arm link touching
-  std::string obstacle_id;    ///< wall, furniture or door id
-  std::string obstacle_kind;  ///< "wall", "furniture" or "door"
+  std::string obstacle_id;    ///< wall, furniture, door or object id
+  std::string obstacle_kind;  ///< "wall", "furniture", "door" or "object" (oriented mesh bounds)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< a contact point (map frame)
   double penetration_depth = 0.0;                      ///< [m]
 };
