@@ -65,4 +65,20 @@ if(BUILD_TESTING)
     ${CMAKE_INSTALL_PREFIX}/share/mantis_detection/models
     sweep_frames:=150 mrf_iterations:=30 scan_timeout_s:=30.0 office:=office00)
   set_tests_properties(desk_survey_distribution_and_faults PROPERTIES TIMEOUT 420 SKIP_RETURN_CODE 77)
+
+  # Issue 11, several hosts: the survey split over two network namespaces joined by veth (host A:
+  # simulator, scanner, fusion, survey; host B: the detector), one `mantis launch` each, gives
+  # the one-container detections, also with the link cut during a scan and restored. Root only
+  # (skips, 77, otherwise or without trained models).
+  add_test(NAME desk_survey_split_hosts
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_desk_survey_split_hosts.sh
+    ${MANTIS_WORKSPACE_ROOT}/launch_scripts/desk_survey.launch.yaml
+    ${CMAKE_INSTALL_PREFIX}/share/mantis_detection/models
+    sweep_frames:=150 mrf_iterations:=30 scan_timeout_s:=30.0 office:=office00)
+  set_tests_properties(desk_survey_split_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # Issue 11, DDS Security across vendors: a secured container on Fast DDS called by the secured
+  # `mantis component` verb on Cyclone, and the other way round; unsecured clients find nothing.
+  add_test(NAME secure_crossvendor_services
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/test_secure_crossvendor_services.sh)
+  set_tests_properties(secure_crossvendor_services PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()

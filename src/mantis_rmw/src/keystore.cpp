@@ -497,4 +497,27 @@ std::string smime_sign(const std::string& document, const fs::path& cert_pem_fil
   return bio_text(out.get());
 }
 
+std::array<std::uint8_t, 6> adjusted_guid_head(const fs::path& cert_pem) {
+  X509Ptr cert = load_cert(cert_pem);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (X509_NAME_digest(X509_get_subject_name(cert.get()), EVP_sha256(), md, &length) != 1 || length < 6) {
+    fail("hashing the subject name of '" + cert_pem.string() + "'");
+  }
+  // Bit 0 set, then bits 0..46 of the digest.
+  std::array<std::uint8_t, 6> head{};
+  std::uint8_t carry = 0x80;
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    head[i] = static_cast<std::uint8_t>(carry | (md[i] >> 1));
+    carry = static_cast<std::uint8_t>(md[i] << 7);
+  }
+  return head;
+}
+
+int begins_handshake(const fs::path& cert_pem, const fs::path& peer_cert_pem) {
+  const auto mine = adjusted_guid_head(cert_pem);
+  const auto peer = adjusted_guid_head(peer_cert_pem);
+  return mine < peer ? 1 : (peer < mine ? -1 : 0);
+}
+
 }  // namespace mantis::rmw::keystore

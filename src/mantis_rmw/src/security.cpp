@@ -1,6 +1,7 @@
 #include "mantis_rmw/security.hpp"
 
 #include <openssl/bio.h>
+#include <openssl/crypto.h>
 #include <openssl/err.h>
 #include <openssl/pem.h>
 #include <openssl/pkcs7.h>
@@ -21,6 +22,16 @@ namespace mantis::rmw {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The vendors' security plugins use OpenSSL from their own threads until the
+// participant is deleted, and Mantis processes may delete it in static
+// destructors at exit. OpenSSL's own exit handler (registered on its first
+// initialisation) would free its locks before that, and those threads crash
+// (SIGSEGV in CRYPTO_THREAD_read_lock under EVP_CipherInit_ex in
+// libdds_security_crypto, seen with secured `mantis component list`). So
+// OpenSSL is initialised when this library loads, before any participant,
+// without that handler; the OS reclaims its memory at exit.
+[[maybe_unused]] const bool kOpenSslInitialised = OPENSSL_init_crypto(OPENSSL_INIT_NO_ATEXIT, nullptr) == 1;
 
 // MANTIS_<name>, else ROS_<name>, else "". `used` gets the variable's name.
 std::string security_env(const std::string& name, std::string* used = nullptr) {

@@ -11,7 +11,8 @@
 # ROS_DOMAIN_ID separation; ROS_LOCALHOST_ONLY=1 and
 # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep traffic on one host; cutting the
 # link (ip link set down) and restoring it resumes the flow of a reliable
-# keep_last(100) topic with nothing lost that was published during the outage.
+# keep_last(100) topic with nothing lost that was published during the outage;
+# 4 MiB samples at 10 Hz cross the link with none lost.
 # Everything is created here with unique names (mantis_t<pid>_a/_b, veth
 # mt<pid>a/b, 10.x.y.0/24 chosen from the pid) and removed on exit.
 # Needs root and iproute2: exits 77 (skipped) without them.
@@ -69,7 +70,11 @@ run() {
   host "$NSA" ROS_DOMAIN_ID=$DOMAIN $penv "$PEER" pub env "$topic" "$secs" "$marker" >"$TMP/pub.out" 2>"$TMP/pub.err" &
   local pub=$!
   if [ -n "$outage" ]; then
-    sleep 3; ip -n "$NSA" link set "$VA" down
+    # Cut once the flow runs (the subscriber's "first sample" line; at most 10 s), so the
+    # outage falls inside the observed window.
+    local i
+    for ((i = 0; i < 100; ++i)); do grep -q "first sample" "$TMP/sub.out" && break; sleep 0.1; done
+    sleep 1; ip -n "$NSA" link set "$VA" down
     sleep "$outage"; ip -n "$NSA" link set "$VA" up
     multicast on
   fi
@@ -126,9 +131,13 @@ for be in "${BACKENDS[@]}"; do
   multicast on
   # 1.5 s outage at 50 Hz = 75 samples, within the keep_last(100) history.
   OUTAGE_LAST=-1
-  run "$be link down 1.5 s and up: flow resumes, nothing lost" all 8 "$B" "$B" 1.5
+  run "$be link down 1.5 s and up: flow resumes, nothing lost" all 10 "$B" "$B" 1.5
   # The flow resumed: samples written well after the outage arrived.
   if [ "$OUTAGE_LAST" -lt 300 ]; then echo "FAIL $be: flow did not resume after the outage (last $OUTAGE_LAST)"; FAILS=$((FAILS + 1)); fi
+  # Large samples across the link: 4 MiB at 10 Hz (reliable, keep_last(100)), nothing lost.
+  BIG="MANTIS_TEST_SAMPLE_BYTES=4194304 MANTIS_TEST_PERIOD_MS=100"
+    run "$be 4 MiB samples at 10 Hz across hosts, nothing lost" all 5 "$B $BIG" "$B"
+  echo "     ($be: 4 MiB samples: $(grep wrote "$TMP/pub.out" | awk '{print $2}') written, $(grep received "$TMP/sub.out" | awk '{print $2}') received in the subscriber's 5 s)"
 done
 echo "$N checks, $FAILS failed"
 [ $FAILS = 0 ]

@@ -8,11 +8,16 @@
 // and the peer variables apply too. "local" forces a loopback-only participant.
 // pub: writes sample k (k = 0, 1, ...) every 20 ms for <seconds>: CDR header,
 //      then "<marker>:<k>;" repeated to 512 bytes. Reliable, volatile, keep_last 100.
+//      MANTIS_TEST_SAMPLE_BYTES (e.g. 4194304) and MANTIS_TEST_PERIOD_MS change the
+//      size and the period (large samples: the marker text, then zero bytes).
 // sub: takes samples for <seconds> (or until it saw sample 0..N-1 where N is
 //      MANTIS_TEST_EXPECT, if set) and prints "received <n> first <k0> last <k1> missing <m>"
-//      counting samples that carry <marker> (m = gaps between first and last).
-// Prints "ready" once its endpoint exists. Exit: 0 done, 3 participant or
-// endpoint refused (message on stderr), 2 usage, 1 other error.
+//      counting samples that carry <marker> (m = gaps between first and last); before
+//      that, "first sample <k>" as soon as the first one arrives.
+// The publisher prints "wrote <n>" at the end. Both print "ready" once their endpoint
+// exists. Exit: 0 done, 3 participant or endpoint refused (message on stderr), 2 usage,
+// 1 other error.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +44,14 @@ int main(int argc, char** argv) {
   const std::string marker = argv[5];
   const char* expect_env = std::getenv("MANTIS_TEST_EXPECT");
   const long expect = expect_env != nullptr ? std::atol(expect_env) : 0;
+  const char* size_env = std::getenv("MANTIS_TEST_SAMPLE_BYTES");
+  const char* period_env = std::getenv("MANTIS_TEST_PERIOD_MS");
+  const std::size_t sample_bytes = size_env != nullptr ? std::stoul(size_env) : 512;
+  const long period_ms = period_env != nullptr ? std::atol(period_env) : 20;
+  if (sample_bytes < 64 || period_ms <= 0) {
+    std::fprintf(stderr, "security_peer: MANTIS_TEST_SAMPLE_BYTES must be >= 64 and MANTIS_TEST_PERIOD_MS > 0\n");
+    return 2;
+  }
   QosProfile qos = QosProfile::default_profile();
   qos.depth = 100;
   std::unique_ptr<Participant> participant;
@@ -69,20 +82,23 @@ int main(int argc, char** argv) {
   try {
     const auto end = Clock::now() + duration;
     if (writer) {
-      for (long k = 0; Clock::now() < end; ++k) {
+      long k = 0;
+      for (; Clock::now() < end; ++k) {
+        const std::size_t body_bytes = sample_bytes - 4;
         std::string body;
-        while (body.size() < 508) {
+        while (body.size() < std::min<std::size_t>(body_bytes, 508)) {
           body += marker + ":" + std::to_string(k) + ";";
         }
-        body.resize(508);
+        body.resize(body_bytes, '\0');
         std::string cdr("\x00\x01\x00\x00", 4);
         cdr += body;
         const Status st = writer->write(reinterpret_cast<const std::uint8_t*>(cdr.data()), cdr.size());
         if (!st.ok()) {
           std::fprintf(stderr, "security_peer: %s\n", st.message().c_str());
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
       }
+      std::printf("wrote %ld\n", k);
       return 0;
     }
     std::set<long> seen;
@@ -98,7 +114,12 @@ int main(int argc, char** argv) {
       const std::string text(s.data.begin(), s.data.end());
       const std::string prefix = marker + ":";
       if (text.size() > 4 && text.compare(4, prefix.size(), prefix) == 0) {
-        seen.insert(std::atol(text.c_str() + 4 + prefix.size()));
+        const long k = std::atol(text.c_str() + 4 + prefix.size());
+        if (seen.empty()) {
+          std::printf("first sample %ld\n", k);
+          std::fflush(stdout);
+        }
+        seen.insert(k);
       }
     }
     const long first = seen.empty() ? -1 : *seen.begin();

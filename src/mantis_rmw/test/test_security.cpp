@@ -9,7 +9,8 @@
 // needs root: skipped otherwise) while an unsecured pair's payload is there;
 // expired and wrongly signed certificates are refused with a clear error;
 // Enforce vs Permissive with a missing enclave. Cross-vendor: secured Cyclone
-// publisher -> secured Fast DDS subscriber.
+// and Fast DDS exchange data in both directions (Cyclone beginning the
+// handshake), and the known failure when Fast DDS begins it.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -373,15 +374,33 @@ class SecurityTest : public ::testing::Test {
     }
   }
 
-  void cross_vendor(const std::string& pub_backend, const std::string& sub_backend) {
-    const std::string topic = test::unique_topic("cross_" + pub_backend);
-    const std::string m = marker("X" + pub_backend);
-    auto sub = start("sub", topic, 6.0, m, env(sub_backend, "/listener"));
-    auto pub = start("pub", topic, 6.0, m, env(pub_backend, "/talker"));
+  // The enclaves /talker and /listener ordered by which begins the DDS
+  // Security handshake (the lower adjusted GUID, from the certificate subject).
+  std::pair<std::string, std::string> initiator_and_replier() const {
+    const int order = ks::begins_handshake(keystore_ / "enclaves/talker/cert.pem",
+                                           keystore_ / "enclaves/listener/cert.pem");
+    EXPECT_NE(order, 0);
+    return order > 0 ? std::pair<std::string, std::string>{"/talker", "/listener"}
+                     : std::pair<std::string, std::string>{"/listener", "/talker"};
+  }
+
+  // A secured publisher on pub_backend and a secured subscriber on
+  // sub_backend; the participant on `initiator_backend` gets the enclave
+  // whose identity begins the authentication handshake. Returns the
+  // publisher's and the subscriber's results.
+  std::pair<Result, Result> cross_vendor(const std::string& pub_backend, const std::string& sub_backend,
+                                         const std::string& initiator_backend, double seconds = 6.0) {
+    const auto [first, second] = initiator_and_replier();
+    const std::string pub_enclave = pub_backend == initiator_backend ? first : second;
+    const std::string sub_enclave = pub_backend == initiator_backend ? second : first;
+    const std::string topic = test::unique_topic("cross_" + pub_backend + "_" + initiator_backend);
+    const std::string m = marker("X" + pub_backend + initiator_backend);
+    auto sub = start("sub", topic, seconds, m, env(sub_backend, sub_enclave));
+    auto pub = start("pub", topic, seconds, m, env(pub_backend, pub_enclave));
     const Result rs = sub->wait(), rp = pub->wait();
-    ASSERT_EQ(rp.exit_code, 0) << rp.err;
-    ASSERT_EQ(rs.exit_code, 0) << rs.err;
-    EXPECT_GT(rs.received(), 50) << rs.out << rs.err;
+    EXPECT_EQ(rp.exit_code, 0) << rp.err;
+    EXPECT_EQ(rs.exit_code, 0) << rs.err;
+    return {rp, rs};
   }
 
   static inline fs::path root_;
@@ -410,6 +429,24 @@ TEST_F(SecurityTest, KeystoreLayoutAndSignatures) {
   EXPECT_NE(p7s.find("CN=/restricted"), std::string::npos);
   EXPECT_THROW(ks::create_enclave(keystore_, "/talker"), std::runtime_error);
   EXPECT_THROW(ks::create_enclave(keystore_, "relative"), std::invalid_argument);
+}
+
+// The adjusted GUID head (first bit set, 47 bits of the subject's SHA-256)
+// orders two identities; the same subject leaves the order open.
+TEST_F(SecurityTest, HandshakeOrderFromCertificates) {
+  const fs::path talker = keystore_ / "enclaves/talker/cert.pem";
+  const fs::path listener = keystore_ / "enclaves/listener/cert.pem";
+  const auto a = ks::adjusted_guid_head(talker), b = ks::adjusted_guid_head(listener);
+  EXPECT_EQ(a[0] & 0x80, 0x80);
+  EXPECT_EQ(b[0] & 0x80, 0x80);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(ks::begins_handshake(talker, listener), a < b ? 1 : -1);
+  EXPECT_EQ(ks::begins_handshake(listener, talker), -ks::begins_handshake(talker, listener));
+  EXPECT_EQ(ks::begins_handshake(talker, talker), 0);
+  // The identity of another keystore with the same subject: same head.
+  EXPECT_EQ(ks::adjusted_guid_head(keystore_ / "enclaves/foreign/cert.pem"),
+            ks::adjusted_guid_head(root_ / "other/enclaves/foreign/cert.pem"));
+  EXPECT_THROW(ks::adjusted_guid_head(keystore_ / "enclaves/talker/permissions.xml"), std::runtime_error);
 }
 
 TEST_F(SecurityTest, PolicyParsing) {
@@ -486,8 +523,29 @@ MANTIS_SECURITY_TESTS(Cyclone, "cyclonedds")
 #ifdef MANTIS_RMW_TEST_FASTDDS
 MANTIS_SECURITY_TESTS(FastDds, "fastdds")
 
-// Secured Cyclone publisher -> secured Fast DDS subscriber.
-TEST_F(SecurityTest, CrossVendorCycloneToFastDds) { cross_vendor("cyclonedds", "fastdds"); }
+// Secured Cyclone and secured Fast DDS interoperate in both data directions
+// when the Cyclone participant begins the authentication handshake (it offers
+// ECDH+prime256v1-CEUM, which Fast DDS 2.9 accepts).
+TEST_F(SecurityTest, CrossVendorCycloneToFastDds) {
+  const auto [pub, sub] = cross_vendor("cyclonedds", "fastdds", "cyclonedds");
+  EXPECT_GT(sub.received(), 50) << sub.out << sub.err << pub.err;
+}
+TEST_F(SecurityTest, CrossVendorFastDdsToCyclone) {
+  const auto [pub, sub] = cross_vendor("fastdds", "cyclonedds", "cyclonedds");
+  EXPECT_GT(sub.received(), 50) << sub.out << sub.err << pub.err;
+}
+
+// Known limit of Debian's Fast DDS 2.9.1 with Cyclone DDS 0.10.2: a Fast DDS
+// participant that begins the handshake offers only DH+MODP-2048-256 and sends
+// its public key (c.dh1) as 256 raw big-endian bytes, while Cyclone parses
+// that key as a DER ASN.1 INTEGER and drops the request. Authentication never
+// completes and no data flows. This test pins the cause; when it fails, the
+// libraries interoperate and SECURITY.md's "Known limits" must change.
+TEST_F(SecurityTest, CrossVendorFastDdsInitiatedHandshakeFailsInCyclone) {
+  const auto [pub, sub] = cross_vendor("cyclonedds", "fastdds", "fastdds", 3.0);
+  EXPECT_EQ(sub.received(), 0) << sub.out;
+  EXPECT_NE(pub.err.find("Failed to convert octet sequence to ASN1 integer"), std::string::npos) << pub.err;
+}
 #endif
 
 }  // namespace

@@ -51,6 +51,16 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
 
+  std::string other;
+  auto* handshake_order = app.add_subcommand(
+      "handshake-order",
+      "Print which of two enclaves begins the DDS Security authentication handshake (the one whose identity "
+      "gives the lower adjusted GUID). Mixed Cyclone DDS 0.10 / Fast DDS 2.9 systems authenticate only when the "
+      "Cyclone participant begins it (see SECURITY.md)");
+  handshake_order->add_option("DIR", dir, "keystore directory")->required();
+  handshake_order->add_option("ENCLAVE", enclave, "absolute enclave name")->required();
+  handshake_order->add_option("OTHER", other, "absolute enclave name")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     ks::Validity validity;
@@ -66,6 +76,16 @@ int main(int argc, char** argv) {
     } else if (create_permission->parsed()) {
       ks::create_permission(dir, enclave, policy);
       std::printf("%s\n", (std::filesystem::absolute(ks::enclave_directory(dir, enclave)) / "permissions.xml").c_str());
+    } else if (handshake_order->parsed()) {
+      ks::validate_enclave_name(enclave);
+      ks::validate_enclave_name(other);
+      const int order = ks::begins_handshake(ks::enclave_directory(dir, enclave) / "cert.pem",
+                                             ks::enclave_directory(dir, other) / "cert.pem");
+      if (order == 0) {
+        std::printf("either (same certificate subject: decided at random per participant)\n");
+      } else {
+        std::printf("%s\n", (order > 0 ? enclave : other).c_str());
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mantis-security: error: %s\n", e.what());

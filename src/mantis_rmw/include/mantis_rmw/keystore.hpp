@@ -17,6 +17,7 @@
 // naming the file).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -81,6 +82,19 @@ std::string governance_xml();
 /// A permissions document with one grant for `subject` (e.g. "CN=/talker").
 std::string permissions_xml(const std::string& grant_name, const std::string& subject, const TopicGrants& grants,
                             const Validity& validity);
+
+/// The first 6 bytes of the participant GUID prefix that DDS Security derives
+/// from an identity certificate (DDS Security 1.1, 9.3.3: a set first bit, then
+/// the first 47 bits of SHA-256 over the DER subject name). Both Cyclone DDS and
+/// Fast DDS let the participant whose GUID compares lower begin the
+/// authentication handshake, so for two different subjects this decides which
+/// side sends the handshake request. Throws std::runtime_error naming the file.
+std::array<std::uint8_t, 6> adjusted_guid_head(const std::filesystem::path& cert_pem);
+
+/// Whether a participant with identity `cert_pem` begins the handshake with one
+/// holding `peer_cert_pem`: +1 yes, -1 the peer does, 0 undecided by the
+/// certificates (same subject: the rest of the GUIDs decides, at random).
+int begins_handshake(const std::filesystem::path& cert_pem, const std::filesystem::path& peer_cert_pem);
 
 /// S/MIME-signs `document` with the certificate and key (PEM files).
 std::string smime_sign(const std::string& document, const std::filesystem::path& cert_pem,
