@@ -188,14 +188,7 @@ TEST(Arm, BadTrajectoriesAreRejected)
 
 TEST(Arm, MovingIntoADeskReportsAContact)
 {
-  mantis_sim::World w = mantis_sim::test::box_room(4.0, 4.0);
-  mantis_sim::Furniture desk;
-  desk.id = "desk";
-  desk.type = "desk";
-  desk.pose = {2.0, 2.0, 0.0};  // top 0.72..0.75 m over x in [1.3, 2.7], y in [1.65, 2.35]
-  desk.size = {1.4, 0.7, 0.75};
-  desk.material = "wood";
-  w.furniture.push_back(desk);
+  mantis_sim::World w = mantis_sim::test::room_with_desk();
   const ArmModel m = mantis_arm();
   mantis_sim::ArmCollisionChecker checker(w, m);
   EXPECT_GT(checker.static_obstacle_count(), 4u);
@@ -230,14 +223,7 @@ TEST(Arm, MovingIntoADeskReportsAContact)
 
 TEST(Arm, AMugOnTheDeskIsHitBeforeTheDeskTop)
 {
-  mantis_sim::World w = mantis_sim::test::box_room(4.0, 4.0);
-  mantis_sim::Furniture desk;
-  desk.id = "desk";
-  desk.type = "desk";
-  desk.pose = {2.0, 2.0, 0.0};
-  desk.size = {1.4, 0.7, 0.75};
-  desk.material = "wood";
-  w.furniture.push_back(desk);
+  mantis_sim::World w = mantis_sim::test::room_with_desk();
   const ArmModel m = mantis_arm();
   const Eigen::Isometry3d T_map_base = mantis_sim::base_pose_to_isometry(1.0, 2.18, 0.0);
   // The step at which the forearm reaches the bare desk top.

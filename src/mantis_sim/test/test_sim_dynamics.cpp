@@ -50,14 +50,7 @@ TEST(SimDynamics, BasePushesAnUnlatchedDoorAndReportsTheChange)
 
 TEST(SimDynamics, ArmIntoADeskIsReportedAsAContact)
 {
-  mantis_sim::World w = mantis_sim::test::box_room(4.0, 4.0);
-  mantis_sim::Furniture desk;
-  desk.id = "desk";
-  desk.type = "desk";
-  desk.pose = {2.0, 2.0, 0.0};
-  desk.size = {1.4, 0.7, 0.75};
-  desk.material = "wood";
-  w.furniture.push_back(desk);
+  mantis_sim::World w = mantis_sim::test::room_with_desk();
   mantis_sim::SimDynamics dyn(w, {}, {1.0, 2.18, 0.0}, arm_model());
   mantis_sim::ArmTrajectory tr;
   tr.joint_names = {"shoulder_lift_joint", "elbow_joint"};

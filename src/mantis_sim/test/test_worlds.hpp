@@ -41,6 +41,21 @@ inline World box_room(double sx = 3.0, double sy = 4.0)
   return w;
 }
 
+/// A 4 m x 4 m box_room with one desk ("desk") centred at (2, 2): top 0.72..0.75 m over
+/// x in [1.3, 2.7], y in [1.65, 2.35].
+inline World room_with_desk()
+{
+  World w = box_room(4.0, 4.0);
+  Furniture desk;
+  desk.id = "desk";
+  desk.type = "desk";
+  desk.pose = {2.0, 2.0, 0.0};
+  desk.size = {1.4, 0.7, 0.75};
+  desk.material = "wood";
+  w.furniture.push_back(desk);
+  return w;
+}
+
 /// box_room with a doorway and a door in the west wall (x = 0) centred at y = 2, opening into the room (+x).
 inline World room_with_door(bool latched)
 {
