@@ -18,6 +18,13 @@
 # inputs then travel over DDS), with no other change:
 #   mantis launch launch_scripts/desk_survey.launch.yaml detector_container:=/detector_container
 #
+# Several hosts: host:=perception runs only desk_survey_container (simulator, scanner, fusion,
+# recorder, survey), host:=detector only detector_container with the detector; with
+# detector_container:=/detector_container on both, one command per machine splits the survey
+# (DDS discovery finds the other side; see src/mantis_rmw/MULTI_HOST.md):
+#   host A: mantis launch launch_scripts/desk_survey.launch.yaml host:=perception detector_container:=/detector_container
+#   host B: mantis launch launch_scripts/desk_survey.launch.yaml host:=detector detector_container:=/detector_container
+#
 # Exit: desk_survey shuts the container down when the survey is done (shutdown_when_done in
 # config/desk_survey.yaml); the container has on_exit: shutdown, so the second container stops
 # too and `mantis launch` returns with status 0; Ctrl-C stops it earlier.
@@ -36,11 +43,13 @@ launch:
 - arg: {name: scan_retries, default: "1", description: "retries of a scan whose results do not all arrive"}
 - arg: {name: shutdown_when_done, default: "true", description: "stop the containers when the survey is done"}
 - arg: {name: detector_container, default: "/desk_survey_container", description: "container of the detector: /desk_survey_container (composed, zero-copy) or /detector_container (a second process)"}
+- arg: {name: host, default: "all", choices: [all, perception, detector], description: "what this machine runs: all, perception (desk_survey_container) or detector (detector_container and the detector)"}
 - node_container:
     pkg: mantis_container
     exec: mantis_container
     name: desk_survey_container
     namespace: /
+    unless: $(equals $(arg host) detector)
     on_exit: shutdown
     composable_node:
     - pkg: mantis_sim
@@ -87,9 +96,11 @@ launch:
       - {name: scan_retries, value: "$(arg scan_retries)"}
       - {name: shutdown_when_done, value: "$(arg shutdown_when_done)"}
       extra_arg: [{name: use_intra_process_comms, value: "true"}]
-- node_container: {pkg: mantis_container, exec: mantis_container, name: detector_container, namespace: /}
+- node_container: {pkg: mantis_container, exec: mantis_container, name: detector_container, namespace: /,
+    unless: $(equals $(arg host) perception)}
 - load_composable_node:
     target: $(arg detector_container)
+    unless: $(equals $(arg host) perception)
     composable_node:
     - pkg: mantis_detection
       plugin: mantis_detection::DetectorNode

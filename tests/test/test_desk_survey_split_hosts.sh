@@ -4,8 +4,8 @@
 # only path between them is the link), DDS discovery by multicast across the link.
 #   host A (mantis_s<pid>_a): desk_survey_container (simulator, scanner, fusion, recorder, survey)
 #   host B (mantis_s<pid>_b): detector_container with the detector
-# Both run the parts of the one launch file (LAUNCH with detector_container:=/detector_container)
-# that belong to them, cut out by split_launch.py; the launch file has no per-host switch.
+# Both run the one launch file with detector_container:=/detector_container; its host
+# argument picks each machine's part (host:=perception on A, host:=detector on B).
 #   1. reference: the whole survey in one container (host A alone);
 #   2. split: host B's detector receives the camera image and fusion depth across the link and
 #      the survey gives the same detections (class, probability, box, outcome, map position,
@@ -22,7 +22,6 @@
 # only the namespaces, veth and addresses (10.x.y.0/24 from the pid) it creates, removed on exit.
 set -u
 LAUNCH="$1"; MODELS="${MANTIS_TEST_MODELS_DIR:-$2}"; shift 2; ARGS=("$@")
-HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 command -v mantis > /dev/null || { echo "FAIL: 'mantis' is not on PATH (source install/setup.bash)"; exit 1; }
 if [ "$(id -u)" != 0 ] || ! command -v ip > /dev/null || ! command -v unshare > /dev/null; then
   echo "SKIP: needs root, iproute2 (ip netns) and unshare"; exit 77
@@ -65,9 +64,6 @@ host() {
     sh -c 'mount -t tmpfs mantis_shm /dev/shm && exec "$@"' sh "$@"
 }
 SPLIT="detector_container:=/detector_container"
-SPLIT_LAUNCH_ARGS="$SPLIT" python3 "$HERE/split_launch.py" "$LAUNCH" "$work/host_a.launch.yaml" desk_survey_container \
-  && SPLIT_LAUNCH_ARGS="$SPLIT" python3 "$HERE/split_launch.py" "$LAUNCH" "$work/host_b.launch.yaml" detector_container \
-  || { echo "FAIL: cannot split $LAUNCH"; exit 1; }
 
 fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
@@ -117,7 +113,7 @@ check "one container: something detected (the comparison is not vacuous)" '[[ "$
 # host A's launch), t_outage and t_recover (link up -> host B's detector starts on the scan).
 split_run() {
   local name=$1 cut=${2:-}
-  host "$NSB" mantis launch "$work/host_b.launch.yaml" "${ARGS[@]}" "$SPLIT" models_dir:="$MODELS" \
+  host "$NSB" mantis launch "$LAUNCH" host:=detector "${ARGS[@]}" "$SPLIT" models_dir:="$MODELS" \
     > "$work/$name.b.log" 2>&1 &
   local b=$!; pids+=("$b")
   if ! wait_line "$work/$name.b.log" '\[detector_container\].*loaded mantis_detection::DetectorNode' 60; then
@@ -128,7 +124,7 @@ split_run() {
     > "$work/$name.image.txt" 2>&1 &
   local probe=$!
   local t0; t0=$(now)
-  host "$NSA" mantis launch "$work/host_a.launch.yaml" "${ARGS[@]}" "$SPLIT" output_dir:="$work/$name" \
+  host "$NSA" mantis launch "$LAUNCH" host:=perception "${ARGS[@]}" "$SPLIT" output_dir:="$work/$name" \
     models_dir:="$MODELS" > "$work/$name.a.log" 2>&1 &
   local a=$!; pids+=("$a")
   t_recover=""; t_outage=""; published_in_outage=0

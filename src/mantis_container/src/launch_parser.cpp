@@ -194,9 +194,15 @@ private:
         out += share;
       } else if (kind == "dirname") {
         out += fs::path(file_).parent_path().string();
+      } else if (kind == "equals" || kind == "not-equals") {
+        // As ROS 2 launch: "true" or "false", for if/unless. An empty operand is written ''.
+        if (w.size() != 2) {fail(at, "$(" + kind + " A B) takes two words (write an empty one as '')");}
+        auto word = [](const std::string & v) {return v == "''" || v == "\"\"" ? std::string() : v;};
+        const bool same = word(w[0]) == word(w[1]);
+        out += (kind == "equals") == same ? "true" : "false";
       } else {
         fail(at, "unknown substitution '$(" + kind + " ...)' (known: arg, var, env, "
-          "find-pkg-share, dirname)");
+          "find-pkg-share, dirname, equals, not-equals)");
       }
       i = j + 1;
     }
@@ -215,6 +221,17 @@ private:
     if (v == "true" || v == "True" || v == "1") {return true;}
     if (v == "false" || v == "False" || v == "0") {return false;}
     fail(node, "'" + what + "' must be true or false, got '" + v + "'");
+  }
+
+  // The entry's `if:` / `unless:` condition (ROS 2 launch attributes): true, false, 1 or 0 after
+  // substitution. An entry whose condition does not hold is skipped whole.
+  bool condition_holds(const YAML::Node & body, const Scope & scope) const
+  {
+    if (!body.IsMap()) {return true;}
+    if (body["if"] && body["unless"]) {fail(body, "an entry takes 'if' or 'unless', not both");}
+    if (body["if"]) {return boolean(body["if"], scope, "if");}
+    if (body["unless"]) {return !boolean(body["unless"], scope, "unless");}
+    return true;
   }
 
   // YAML value text for -p name:=value (lists and maps in flow style, substitutions applied).
@@ -282,7 +299,7 @@ private:
   {
     const std::string entry = container ? "node_container" : "node";
     std::set<std::string> allowed{"pkg", "exec", "name", "namespace", "param", "remap", "respawn",
-      "respawn_delay", "output", "args", "on_exit"};
+      "respawn_delay", "output", "args", "on_exit", "if", "unless"};
     if (container) {allowed.insert("composable_node");}
     check_keys(n, entry, allowed, container ? std::set<std::string>{"pkg", "exec", "name"} :
       std::set<std::string>{"pkg", "exec"});
@@ -374,8 +391,11 @@ private:
       }
       const std::string kind = item.begin()->first.as<std::string>();
       const YAML::Node body = item.begin()->second;
+      const bool conditional = kind == "group" || kind == "include" || kind == "node" ||
+        kind == "node_container" || kind == "load_composable_node";
+      if (conditional && !condition_holds(body, scope)) {continue;}
       if (kind == "arg") {
-        check_keys(body, "arg", {"name", "default", "description"}, {"name"});
+        check_keys(body, "arg", {"name", "default", "description", "choices"}, {"name"});
         const std::string name = scalar(body["name"], scope, "name");
         declared_.insert(name);
         auto given = given_.find(name);
@@ -387,6 +407,20 @@ private:
           fail(body, "launch argument '" + name + "' has no default and was not given (pass " +
             name + ":=VALUE)");
         }
+        if (body["choices"]) {
+          if (!body["choices"].IsSequence()) {fail(body["choices"], "'choices' expects a list");}
+          std::string list;
+          bool allowed = false;
+          for (const YAML::Node & c : body["choices"]) {
+            const std::string choice = scalar(c, scope, "choices");
+            allowed = allowed || choice == scope.vars[name];
+            list += (list.empty() ? "" : ", ") + choice;
+          }
+          if (!allowed) {
+            fail(body, "launch argument '" + name + "' is '" + scope.vars[name] + "'; expected one of: " +
+              list);
+          }
+        }
         if (depth == 0) {out_.args[name] = scope.vars[name];}
       } else if (kind == "let") {
         check_keys(body, "let", {"name", "value"}, {"name", "value"});
@@ -395,7 +429,7 @@ private:
         check_keys(body, kind, {"namespace"}, {"namespace"});
         scope.ns = join_ns(scope.ns, scalar(body["namespace"], scope, "namespace"));
       } else if (kind == "group") {
-        check_keys(body, "group", {"scoped", "forwarding", "children"}, {"children"});
+        check_keys(body, "group", {"scoped", "forwarding", "children", "if", "unless"}, {"children"});
         const bool scoped = !body["scoped"] || boolean(body["scoped"], scope, "scoped");
         if (scoped) {
           Scope inner = scope;
@@ -404,7 +438,7 @@ private:
           parse_list(body["children"], scope, depth);
         }
       } else if (kind == "include") {
-        check_keys(body, "include", {"file", "arg"}, {"file"});
+        check_keys(body, "include", {"file", "arg", "if", "unless"}, {"file"});
         const std::string file = scalar(body["file"], scope, "file");
         std::map<std::string, std::string> args;
         if (body["arg"]) {
@@ -428,7 +462,7 @@ private:
       } else if (kind == "node_container") {
         out_.processes.push_back(process(body, scope, true));
       } else if (kind == "load_composable_node") {
-        check_keys(body, "load_composable_node", {"target", "composable_node"},
+        check_keys(body, "load_composable_node", {"target", "composable_node", "if", "unless"},
           {"target", "composable_node"});
         PendingLoad load;
         load.origin = where(body["target"]);

@@ -110,8 +110,8 @@ TEST_F(LaunchParser, ResolvesArgsSubstitutionsGroupsAndIncludes)
 TEST_F(LaunchParser, RejectsBadFilesWithFileLineAndReason)
 {
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, colour: red}\n"),
-    "bad.launch.yaml:2: unknown attribute 'colour' in 'node' (expected one of: args, exec, name, "
-    "namespace, on_exit, output, param, pkg, remap, respawn, respawn_delay)");
+    "bad.launch.yaml:2: unknown attribute 'colour' in 'node' (expected one of: args, exec, if, "
+    "name, namespace, on_exit, output, param, pkg, remap, respawn, respawn_delay, unless)");
   EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, on_exit: restart}\n"),
     "bad.launch.yaml:2: 'on_exit' supports only 'shutdown', got 'restart'");
   EXPECT_EQ(error_of("launch:\n- node:\n    pkg: fakepkg\n"),
@@ -185,4 +185,58 @@ TEST_F(LaunchParser, LoadComposableNodeTargetsAContainerOfTheDescription)
     "launch (containers: /c); to load into a running container use 'mantis component load'");
   EXPECT_EQ(error_of("launch:\n- load_composable_node: {target: /c}\n"),
     "bad.launch.yaml:2: 'load_composable_node' is missing the required attribute 'composable_node'");
+}
+
+// One launch file, one host's part of it: `if:` / `unless:` with $(equals ...) pick the entries.
+TEST_F(LaunchParser, IfAndUnlessSelectTheEntriesOfOneHost)
+{
+  const std::string f = prefix.write("hosts.launch.yaml", R"(launch:
+- arg: {name: host, default: all, choices: [all, perception, detector]}
+- node_container:
+    pkg: fakepkg
+    exec: mantis_container
+    name: perception
+    unless: $(equals $(arg host) detector)
+    composable_node:
+    - {pkg: fakepkg, plugin: fake::Camera, name: camera}
+- node_container:
+    pkg: fakepkg
+    exec: mantis_container
+    name: detection
+    unless: $(equals $(arg host) perception)
+- load_composable_node:
+    target: /detection
+    unless: $(equals $(arg host) perception)
+    composable_node:
+    - {pkg: fakepkg, plugin: fake::Detector, name: detector}
+- group:
+    if: $(not-equals $(arg host) all)
+    children:
+    - node: {pkg: fakepkg, exec: talker, name: host_marker}
+)");
+  auto names = [&](const std::string & host) {
+      opts.args["host"] = host;
+      std::string out;
+      for (const auto & p : mantis::launch::parse_launch_file(f, opts).processes) {
+        out += (out.empty() ? "" : " ") + p.name + "[" + std::to_string(p.components.size()) + "]";
+      }
+      return out;
+    };
+  EXPECT_EQ(names("all"), "perception[1] detection[1]");
+  EXPECT_EQ(names("perception"), "perception[1] host_marker[0]");
+  EXPECT_EQ(names("detector"), "detection[1] host_marker[0]");
+  opts.args["host"] = "detectr";
+  EXPECT_EQ(error_of(std::string(R"(launch:
+- arg: {name: host, default: all, choices: [all, perception, detector]}
+)"), &opts), "bad.launch.yaml:2: launch argument 'host' is 'detectr'; expected one of: all, perception, detector");
+  opts.args.clear();
+
+  EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, if: maybe}\n"),
+    "bad.launch.yaml:2: 'if' must be true or false, got 'maybe'");
+  EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, if: 'true', unless: 'true'}\n"),
+    "bad.launch.yaml:2: an entry takes 'if' or 'unless', not both");
+  EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, if: '$(equals a)'}\n"),
+    "bad.launch.yaml:2: $(equals A B) takes two words (write an empty one as '')");
+  EXPECT_EQ(error_of("launch:\n- node: {pkg: fakepkg, exec: talker, unless: \"$(equals '' '')\"}\n"
+    "- node: {pkg: fakepkg, exec: talker, name: kept, if: \"$(not-equals x '')\"}\n"), "no error");
 }
