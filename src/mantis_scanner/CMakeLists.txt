@@ -114,7 +114,7 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     target_compile_definitions(test_scanner_driver PRIVATE
       MANTIS_TEST_CONFIG_DIR="${MANTIS_WORKSPACE_ROOT}/config")
     mantis_add_gtest(test_sim_checkerboard test/test_sim_checkerboard.cpp
-      LIBS mantis_scanner_sim_checkerboard TIMEOUT 300)
+      LIBS mantis_scanner_sim_checkerboard TIMEOUT 600)
     target_compile_definitions(test_sim_checkerboard PRIVATE
       MANTIS_TEST_CONFIG_DIR="${MANTIS_WORKSPACE_ROOT}/config")
   endif()

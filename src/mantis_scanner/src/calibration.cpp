@@ -284,14 +284,18 @@ std::vector<Eigen::Vector3d> line_inliers(
 
 LaserImagePoints laser_points_from_image(
   const CameraModel & camera, const cv::Mat & image, const BoardSpec & board,
-  const LaserCalibrationOptions & options, int subpix_window)
+  const LaserCalibrationOptions & options, int subpix_window, const cv::Mat & laser_off)
 {
   LaserImagePoints out;
   if (image.cols != camera.width() || image.rows != camera.height()) {
     throw std::invalid_argument("laser calibration image size differs from the camera's");
   }
+  if (!laser_off.empty() && (laser_off.size() != image.size() || laser_off.type() != image.type())) {
+    throw std::invalid_argument("laser calibration: the laser-off frame differs in size or type "
+            "from the laser image");
+  }
   std::vector<cv::Point2f> corners;
-  if (!find_board_corners(image, board, corners, subpix_window)) {
+  if (!find_board_corners(laser_off.empty() ? image : laser_off, board, corners, subpix_window)) {
     return out;
   }
   out.board_found = true;
@@ -337,6 +341,9 @@ LaserImagePoints laser_points_from_image(
     ranges[static_cast<size_t>(y)] = {a, b};
   }
   StripeExtractor ex(options.stripe);
+  if (!laser_off.empty()) {
+    ex.set_ambient(laser_off);
+  }
   StripeProfile prof;
   ex.extract(image, prof, &ranges);
   for (int y = 0; y < image.rows; ++y) {
@@ -398,10 +405,14 @@ LaserCalibrationResult calibrate_laser_plane(
   return res;
 }
 
-StageModel fit_stage_model(const std::vector<PlaneAtAngle> & planes, double * rms_axis_m)
+StageModel fit_stage_model(
+  const std::vector<PlaneAtAngle> & planes, double * rms_axis_m, double known_scale_rad_per_tick)
 {
   if (planes.size() < 2) {
     throw std::invalid_argument("fit_stage_model: need planes at 2 or more stage angles");
+  }
+  if (!(known_scale_rad_per_tick >= 0.0) || !std::isfinite(known_scale_rad_per_tick)) {
+    throw std::invalid_argument("fit_stage_model: known_scale_rad_per_tick must be >= 0 (0 = fit it)");
   }
   // The axis lies in every plane: its direction w is orthogonal to all normals, and a point p on
   // it satisfies n_i.p + d_i = 0 for all i.
@@ -466,6 +477,18 @@ StageModel fit_stage_model(const std::vector<PlaneAtAngle> & planes, double * rm
     w = -w;
     s = -s;
     o = -o;
+    for (double & t : th) {
+      t = -t;
+    }
+  }
+  if (known_scale_rad_per_tick > 0.0) {
+    // Angles grow with the ticks (w oriented above); only the offset remains: mean(th - s a).
+    s = known_scale_rad_per_tick;
+    double so = 0.0;
+    for (size_t i = 0; i < k; ++i) {
+      so += th[i] - s * planes[i].ticks;
+    }
+    o = so / kk;
   }
   StageModel m;
   m.axis_point = p0;

@@ -41,6 +41,9 @@ void StripeParams::validate() const
   if (saturation_level < 1 || saturation_level > 255) {fail("saturation_level must be in [1, 255]");}
   if (max_saturated_run < 1) {fail("max_saturated_run must be >= 1");}
   if (!(max_width_px > 0.0)) {fail("max_width_px must be > 0");}
+  if (!(fallback_min_contrast > 0.0) || fallback_min_contrast > 255.0) {
+    fail("fallback_min_contrast must be in (0, 255]");
+  }
   if (tophat_width_px < 0 || (tophat_width_px > 0 && (tophat_width_px < 3 || tophat_width_px % 2 == 0))) {
     fail("tophat_width_px must be 0 or an odd number >= 3");
   }
@@ -136,6 +139,7 @@ void StripeExtractor::set_ambient(const cv::Mat & ambient)
   if (ambient.empty()) {
     background_.release();
     background_acc_.release();
+    ambient_bgr_.release();
     return;
   }
   if (ambient.depth() != CV_8U || (ambient.channels() != 1 && ambient.channels() != 3)) {
@@ -147,6 +151,11 @@ void StripeExtractor::set_ambient(const cv::Mat & ambient)
   }
   background_ = bg;
   background_acc_.release();
+  if (ambient.channels() == 3) {
+    ambient_bgr_ = ambient.clone();
+  } else {
+    ambient_bgr_.release();
+  }
 }
 
 void StripeExtractor::update_running_background(
@@ -159,6 +168,7 @@ void StripeExtractor::update_running_background(
     throw std::invalid_argument("update_running_background: profile rows differ from frame rows");
   }
   check_frame(frame);
+  ambient_bgr_.release();   // the background now follows the frames' laser channel only
   std::vector<std::uint8_t> raw(static_cast<size_t>(frame.cols));
   const bool init = background_acc_.empty();
   if (init) {
@@ -247,7 +257,8 @@ StripeExtractor::RowResult StripeExtractor::analyse_row(
   }
   // Blooming: a long saturated run in the raw channel around the peak.
   const int cm = (c0 + c1) / 2;
-  if (raw[cm] >= params_.saturation_level) {
+  r.saturated = raw[cm] >= params_.saturation_level;
+  if (r.saturated) {
     int r0 = cm, r1 = cm;
     while (r0 > lo && raw[r0 - 1] >= params_.saturation_level) {--r0;}
     while (r1 + 1 < hi && raw[r1 + 1] >= params_.saturation_level) {++r1;}
@@ -347,6 +358,99 @@ StripeExtractor::RowResult StripeExtractor::analyse_row(
   return r;
 }
 
+namespace
+{
+
+// BGR index of a single-colour laser channel, -1 for the composite ones.
+int colour_index(LaserChannel ch)
+{
+  switch (ch) {
+    case LaserChannel::kBlue: return 0;
+    case LaserChannel::kGreen: return 1;
+    case LaserChannel::kRed: return 2;
+    default: return -1;
+  }
+}
+
+}  // namespace
+
+void StripeExtractor::refine_saturated(const cv::Mat & frame, int y, RowResult & r) const
+{
+  const int li = colour_index(params_.channel);
+  if (li < 0 || frame.channels() != 3 || ambient_bgr_.empty()) {
+    return;
+  }
+  const int cols = frame.cols;
+  const int c = static_cast<int>(std::lround(r.column));
+  const std::uint8_t * p = frame.ptr<std::uint8_t>(y);
+  const std::uint8_t * amb = ambient_bgr_.ptr<std::uint8_t>(y);
+  const int o = params_.background_offset_px;
+  const int sat = params_.saturation_level;
+  float best_contrast = 0.0f;
+  float best_column = r.column;
+  for (int k = 0; k < 3; ++k) {
+    if (k == li) {
+      continue;
+    }
+    auto sig = [&](int x) {
+        const int v = static_cast<int>(p[3 * x + k]) - static_cast<int>(amb[3 * x + k]);
+        return static_cast<float>(v > 0 ? v : 0);
+      };
+    // The channel's maximum within 2 px of the laser channel's centre (the same stripe).
+    int m = -1;
+    float mv = -1.0f;
+    for (int x = std::max(1, c - 2); x <= std::min(cols - 2, c + 2); ++x) {
+      if (sig(x) > mv) {
+        mv = sig(x);
+        m = x;
+      }
+    }
+    if (m < 0 || p[3 * (m - 1) + k] >= sat || p[3 * m + k] >= sat || p[3 * (m + 1) + k] >= sat) {
+      continue;
+    }
+    // Local background as for the laser channel: the smaller 3-px side mean at +-o.
+    auto side_mean = [&](int centre, float & out) {
+        const int a = std::max(0, centre - 1);
+        const int b = std::min(cols, centre + 2);
+        if (b <= a) {
+          return false;
+        }
+        float sum = 0.0f;
+        for (int x = a; x < b; ++x) {
+          sum += sig(x);
+        }
+        out = sum / static_cast<float>(b - a);
+        return true;
+      };
+    float bl = 0.0f, br = 0.0f;
+    const bool hl = side_mean(m - o, bl);
+    const bool hr = side_mean(m + o, br);
+    const float bg = hl && hr ? std::min(bl, br) : (hl ? bl : (hr ? br : 0.0f));
+    const float contrast = mv - bg;
+    if (contrast < static_cast<float>(params_.fallback_min_contrast) || contrast <= best_contrast) {
+      continue;
+    }
+    const float a = sig(m - 1) - bg;
+    const float b = mv - bg;
+    const float cc = sig(m + 1) - bg;
+    if (!(a > 0.5f && b > 0.5f && cc > 0.5f)) {
+      continue;
+    }
+    const float la = std::log(a), lb = std::log(b), lc = std::log(cc);
+    const float den = la - 2.0f * lb + lc;
+    if (!(den < 0.0f)) {
+      continue;
+    }
+    const float delta = 0.5f * (la - lc) / den;
+    if (std::abs(delta) > 1.0f) {
+      continue;
+    }
+    best_contrast = contrast;
+    best_column = static_cast<float>(m) + delta;
+  }
+  r.column = best_column;
+}
+
 void StripeExtractor::extract(
   const cv::Mat & frame, StripeProfile & out, const std::vector<ColumnRange> * ranges, int threads) const
 {
@@ -372,7 +476,12 @@ void StripeExtractor::extract_rows(
 {
   const int cols = frame.cols;
   const int margin = std::max(params_.background_offset_px + 2, params_.window_half_width + 1);
-  auto store = [&](size_t iy, const RowResult & rr) {
+  const bool fallback = params_.saturation_fallback && frame.channels() == 3 &&
+    !ambient_bgr_.empty() && colour_index(params_.channel) >= 0;
+  auto store = [&](size_t iy, RowResult rr) {
+      if (fallback && rr.saturated && rr.status == RowStatus::kFound) {
+        refine_saturated(frame, static_cast<int>(iy), rr);
+      }
       out.column[iy] = rr.column;
       out.contrast[iy] = rr.contrast;
       out.width[iy] = rr.width;

@@ -188,6 +188,32 @@ TEST(Calibration, SyntheticCameraAndLaserPlaneAreRecovered)
   EXPECT_THROW(calibrate_camera({(dir / "missing.png").string()}, kBoard), std::invalid_argument);
 }
 
+// With a laser-off frame of the same pose, the corners come from it and the stripe is extracted
+// against it: the points lie on the true laser plane as with the top-hat.
+TEST(Calibration, LaserPointsWithALaserOffFrameLieOnTheLaserPlane)
+{
+  const CameraModel cam(true_camera());
+  Plane laser;
+  laser.normal = Eigen::Vector3d(0.95, 0.05, 0.3).normalized();
+  laser.d = -laser.normal.dot(Eigen::Vector3d(0.02, 0.0, 0.75));
+  const Pose p = poses()[1];
+  const cv::Mat off = render_board(cam, p.R, p.t, nullptr, 7);
+  const cv::Mat on = render_board(cam, p.R, p.t, &laser, 107);
+  const LaserCalibrationOptions lo;
+  for (const bool with_off : {false, true}) {
+    const LaserImagePoints pts = laser_points_from_image(cam, on, kBoard, lo, 11, with_off ? off : cv::Mat());
+    ASSERT_TRUE(pts.board_found);
+    ASSERT_GT(pts.points_camera.size(), 150u) << "laser-off frame " << with_off;
+    double ss = 0.0;
+    for (const Eigen::Vector3d & x : pts.points_camera) {
+      const double e = laser.normalised().normal.dot(x) + laser.normalised().d;
+      ss += e * e;
+    }
+    EXPECT_LT(std::sqrt(ss / static_cast<double>(pts.points_camera.size())), 0.0006) << "laser-off frame " << with_off;
+  }
+  EXPECT_THROW(laser_points_from_image(cam, on, kBoard, lo, 11, cv::Mat(10, 10, CV_8UC3)), std::invalid_argument);
+}
+
 TEST(Calibration, StageAxisFittedThroughPlanesAtSeveralAngles)
 {
   StageModel truth;
@@ -222,4 +248,15 @@ TEST(Calibration, StageAxisFittedThroughPlanesAtSeveralAngles)
   }
   EXPECT_THROW(fit_stage_model({planes[0]}), std::invalid_argument);
   EXPECT_THROW(fit_stage_model({planes[0], planes[0]}), std::invalid_argument);
+  // The encoder's resolution given as known: the scale is taken as is, and a model from two
+  // readings reproduces the planes far outside them.
+  const std::vector<PlaneAtAngle> narrow(planes.begin() + 1, planes.begin() + 3);
+  const StageModel k = fit_stage_model(narrow, nullptr, truth.encoder_scale_rad_per_tick);
+  EXPECT_DOUBLE_EQ(k.encoder_scale_rad_per_tick, truth.encoder_scale_rad_per_tick);
+  for (double ticks : {-3000.0, 4000.0}) {
+    const Plane a = k.plane_at_ticks(ticks).normalised(), b = truth.plane_at_ticks(ticks).normalised();
+    EXPECT_GT(std::abs(a.normal.dot(b.normal)), std::cos(0.1 * M_PI / 180.0)) << ticks;
+    EXPECT_NEAR(std::abs(a.d), std::abs(b.d), 0.001) << ticks;
+  }
+  EXPECT_THROW(fit_stage_model(planes, nullptr, -1e-4), std::invalid_argument);
 }

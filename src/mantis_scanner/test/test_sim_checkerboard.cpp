@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "sim_checkerboard.hpp"
 
@@ -36,25 +37,58 @@ void print(const char * what, const ms::FlatBoardCheck & b)
 
 }  // namespace
 
-// Intrinsics from 24 rendered board views (the simulator's lens: fx = fy = 525, cx 319.5,
-// cy 239.5, k1 -0.04, k2 0.02).
-TEST(SimCheckerboardCalibration, CameraIntrinsicsFromRenderedBoards)
+// The whole chain, run once for the suite: intrinsics from 24 rendered board views, then the
+// laser stage from sweeps over boards at nine poses with those intrinsics.
+class SimCheckerboardCalibration : public ::testing::Test
 {
-  ms::CheckerboardCalibrationOptions o = options("camera");
-  o.laser_poses = 0;   // camera only; the laser stage is tested below
-  const ms::CheckerboardCalibration cal = ms::calibrate_from_checkerboards(o);
-  std::filesystem::remove_all(o.work_dir);
-  EXPECT_GE(cal.camera_images_used, 16);
-  EXPECT_LT(cal.camera_rms_px, 0.5);
-  EXPECT_NEAR(cal.camera.fx(), 525.0, 525.0 * 0.005);
-  EXPECT_NEAR(cal.camera.fy(), 525.0, 525.0 * 0.005);
-  EXPECT_NEAR(cal.camera.cx(), 319.5, 3.5);
-  EXPECT_NEAR(cal.camera.cy(), 239.5, 3.5);
+protected:
+  static void SetUpTestSuite()
+  {
+    ms::CheckerboardCalibrationOptions o = options("chain");
+    chain_ = std::make_unique<ms::CheckerboardCalibration>(ms::calibrate_from_checkerboards(o));
+    std::filesystem::remove_all(o.work_dir);
+  }
+  static void TearDownTestSuite() {chain_.reset();}
+
+  static std::unique_ptr<ms::CheckerboardCalibration> chain_;
+};
+
+std::unique_ptr<ms::CheckerboardCalibration> SimCheckerboardCalibration::chain_;
+
+// The simulator's lens: fx = fy = 525, cx 319.5, cy 239.5, k1 -0.04, k2 0.02. Boards are
+// rendered with pixel-area integration (3 x 3 supersampling), which brings the corner noise to
+// what real webcams give (RMS ~0.13 px; the real camera of ../shared/data: 0.14 px).
+TEST_F(SimCheckerboardCalibration, CameraIntrinsicsFromRenderedBoards)
+{
+  const ms::CheckerboardCalibration & cal = *chain_;
+  std::printf("camera: fx %.3f fy %.3f cx %.3f cy %.3f, RMS %.3f px from %d images\n",
+    cal.camera.fx(), cal.camera.fy(), cal.camera.cx(), cal.camera.cy(), cal.camera_rms_px,
+    cal.camera_images_used);
+  EXPECT_GE(cal.camera_images_used, 20);
+  EXPECT_LT(cal.camera_rms_px, 0.2);
+  EXPECT_NEAR(cal.camera.fx(), 525.0, 525.0 * 0.0015);
+  EXPECT_NEAR(cal.camera.fy(), 525.0, 525.0 * 0.0015);
+  EXPECT_NEAR(cal.camera.cx(), 319.5, 1.0);
+  EXPECT_NEAR(cal.camera.cy(), 239.5, 1.0);
 }
 
-// The laser stage from sweeps over boards at six poses, with the camera file the driver loads
-// (as `mantis scanner calibrate-laser --camera camera.yaml` does on the real scanner).
-TEST(SimCheckerboardCalibration, LaserStageFromBoardSweepsMeasuresAFlatBoard)
+// Issue 7's proof, end to end: everything calibrated from simulated checkerboard sweeps.
+TEST_F(SimCheckerboardCalibration, FullChainFromBoardsMeasuresAFlatBoard)
+{
+  const ms::CheckerboardCalibration & cal = *chain_;
+  EXPECT_GE(cal.planes, 100);
+  EXPECT_LT(cal.plane_rms_mm, 0.5);
+  EXPECT_LT(cal.axis_rms_mm, 1.5);
+  const ms::FlatBoardCheck board = ms::check_flat_board(cal.camera, cal.stage, 1.2);
+  print("camera and laser from checkerboards", board);
+  EXPECT_GT(board.points, 20000);
+  EXPECT_LE(board.mean_abs_error_mm, 2.0);
+  EXPECT_LE(board.plane_rms_mm, 1.0);
+}
+
+// The laser stage alone, with the camera file the driver loads (as `mantis scanner
+// calibrate-laser --camera camera.yaml` does on the real scanner), against the shipped files.
+TEST_F(SimCheckerboardCalibration, LaserStageFromBoardSweepsWithTheShippedCamera)
 {
   ms::CheckerboardCalibrationOptions o = options("laser");
   o.camera = mantis_scanner::load_camera_info(MANTIS_TEST_CONFIG_DIR "/scanner/sim_camera.yaml");
@@ -65,14 +99,15 @@ TEST(SimCheckerboardCalibration, LaserStageFromBoardSweepsMeasuresAFlatBoard)
   EXPECT_LT(cal.axis_rms_mm, 1.5);
 
   const ms::FlatBoardCheck board = ms::check_flat_board(cal.camera, cal.stage, 1.2);
-  print("laser from checkerboards", board);
+  print("laser from checkerboards, shipped camera", board);
   EXPECT_GT(board.points, 20000);
   EXPECT_LE(board.mean_abs_error_mm, 2.0);
-  // The issue's 1 mm plane residual is not reached: ~1.2 mm is the simulated stripe noise at
-  // 1.2 m (the files calibrated against ground-truth depth give the same residual, below).
-  EXPECT_LE(board.plane_rms_mm, 1.3);
+  EXPECT_LE(board.plane_rms_mm, 1.0);
+  // The plane residual is the stripe extraction's, whatever the calibration: the shipped files
+  // give the same.
   const auto shipped = ms::check_flat_board(o.camera.value(),
     mantis_scanner::load_laser_calibration(MANTIS_TEST_CONFIG_DIR "/scanner/sim_laser.yaml"), 1.2);
-  print("shipped files (ground-truth-depth calibration)", shipped);
+  print("shipped files", shipped);
+  EXPECT_LE(shipped.plane_rms_mm, 1.0);
   EXPECT_NEAR(board.plane_rms_mm, shipped.plane_rms_mm, 0.1);
 }

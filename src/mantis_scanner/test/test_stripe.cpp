@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 using namespace mantis_scanner;
@@ -255,6 +256,97 @@ TEST(Stripe, ColumnRangesRestrictTheSearchAndThreadsDoNotChangeTheResult)
   }
 }
 
+// A narrow green stripe (sigma 0.75 px, as the simulator draws it on a board at 1.2 m) on a
+// bright white surface: it clips at 255 in green over 2-3 px, and both estimators lock onto
+// pixel centres. The red and blue pixels see the laser attenuated (0.25, 0.15) and do not clip;
+// the saturation fallback takes the centre from them.
+namespace
+{
+
+struct PhaseStats
+{
+  double rms = 0.0;
+  double worst_bias = 0.0;   // largest |mean error| over ten sub-pixel phase bins
+  int found = 0;
+};
+
+PhaseStats phase_stats(const StripeProfile & p, const std::vector<double> & centres)
+{
+  PhaseStats st;
+  double sum[10] = {}, ss = 0.0;
+  int n[10] = {};
+  for (size_t v = 0; v < centres.size(); ++v) {
+    if (!p.found(static_cast<int>(v))) {
+      continue;
+    }
+    const double e = p.column[v] - centres[v];
+    const int b = std::min(9, static_cast<int>((centres[v] - std::floor(centres[v])) * 10.0));
+    sum[b] += e;
+    ++n[b];
+    ss += e * e;
+    ++st.found;
+  }
+  st.rms = std::sqrt(ss / std::max(st.found, 1));
+  for (int b = 0; b < 10; ++b) {
+    if (n[b] > 0) {
+      st.worst_bias = std::max(st.worst_bias, std::abs(sum[b] / n[b]));
+    }
+  }
+  return st;
+}
+
+}  // namespace
+
+TEST(Stripe, SaturatedStripeCentreComesFromAnUnsaturatedColourChannel)
+{
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> pos(40.0, 600.0);
+  std::normal_distribution<double> noise(0.0, 1.5);
+  const int h = 400, w = 640;
+  const double white = 220.0, gain[3] = {0.15, 1.0, 0.25};   // B, G, R response to 532 nm
+  cv::Mat ambient(h, w, CV_8UC3, cv::Scalar::all(white));
+  cv::Mat frame(h, w, CV_8UC3);
+  std::vector<double> centres;
+  for (int v = 0; v < h; ++v) {
+    const double c = pos(rng);
+    centres.push_back(c);
+    for (int u = 0; u < w; ++u) {
+      const double x = u - c;
+      const double laser = 140.0 * std::exp(-x * x / (2 * 0.75 * 0.75));
+      for (int k = 0; k < 3; ++k) {
+        frame.at<cv::Vec3b>(v, u)[k] = cv::saturate_cast<std::uint8_t>(white + gain[k] * laser + noise(rng));
+      }
+    }
+  }
+  StripeParams off;
+  off.saturation_fallback = false;
+  StripeExtractor plain(off);
+  plain.set_ambient(ambient);
+  const PhaseStats locked = phase_stats(plain.extract(frame), centres);
+  EXPECT_EQ(locked.found, h);
+  EXPECT_GT(locked.worst_bias, 0.1);   // the clipped green profile is pulled to pixel centres
+
+  StripeExtractor fallback;   // default: saturation_fallback on
+  // Without an ambient frame it stays off (the other channels also hold the scene).
+  const StripeProfile without = fallback.extract(frame);
+  const StripeProfile without_off = StripeExtractor(off).extract(frame);
+  EXPECT_EQ(without.found_count(), h);
+  EXPECT_EQ(without.column, without_off.column);
+  fallback.set_ambient(ambient);
+  const StripeProfile p = fallback.extract(frame);
+  const PhaseStats fixed = phase_stats(p, centres);
+  EXPECT_EQ(fixed.found, h);
+  std::printf("clipped green: rms %.3f px, worst phase bias %.3f px; fallback: rms %.3f px, worst "
+    "phase bias %.3f px\n", locked.rms, locked.worst_bias, fixed.rms, fixed.worst_bias);
+  EXPECT_LT(fixed.worst_bias, 0.045);
+  EXPECT_LT(fixed.rms, 0.08);
+  EXPECT_LT(fixed.rms, 0.6 * locked.rms);
+  // Contrast and width are still those of the (clipped) green channel.
+  const StripeProfile q = plain.extract(frame);
+  EXPECT_FLOAT_EQ(p.contrast[7], q.contrast[7]);
+  EXPECT_FLOAT_EQ(p.width[7], q.width[7]);
+}
+
 TEST(Stripe, InvalidParamsAndFramesThrow)
 {
   StripeParams p;
@@ -262,6 +354,9 @@ TEST(Stripe, InvalidParamsAndFramesThrow)
   EXPECT_THROW(StripeExtractor{p}, std::invalid_argument);
   p = StripeParams{};
   p.competing_peak_ratio = 0.0;
+  EXPECT_THROW(StripeExtractor{p}, std::invalid_argument);
+  p = StripeParams{};
+  p.fallback_min_contrast = 0.0;
   EXPECT_THROW(StripeExtractor{p}, std::invalid_argument);
   StripeExtractor ex;
   EXPECT_THROW(ex.extract(cv::Mat(10, 10, CV_32FC1)), std::invalid_argument);

@@ -48,6 +48,11 @@ int main(int argc, char ** argv)
   std::string camera_in;
   std::string work_dir = "sim_calibration_images";
   std::uint64_t seed = 1;
+  int camera_views = mantis_scanner::sim::CheckerboardCalibrationOptions{}.camera_views;
+  int supersample = mantis_scanner::sim::CheckerboardCalibrationOptions{}.supersample;
+  bool tangential = false;
+  bool no_laser_off = false;
+  bool fit_encoder_scale = false;
   app.add_option("--method", method, "checkerboard: rendered calibration board (as on the real "
     "scanner); depth: desk sweeps with the renderer's depth as the target")
     ->check(CLI::IsMember({"checkerboard", "depth"}))->capture_default_str();
@@ -56,6 +61,17 @@ int main(int argc, char ** argv)
   app.add_option("--work-dir", work_dir, "checkerboard: folder for the rendered board images")
     ->capture_default_str();
   app.add_option("--seed", seed, "checkerboard: board poses and sensor noise")->capture_default_str();
+  app.add_option("--camera-views", camera_views, "checkerboard: board images for the intrinsics")
+    ->check(CLI::Range(4, 200))->capture_default_str();
+  app.add_option("--supersample", supersample, "checkerboard: render the intrinsics' board images "
+    "at N x the resolution and average N x N blocks (pixel-area integration; 1 = one ray per pixel)")
+    ->check(CLI::Range(1, 8))->capture_default_str();
+  app.add_flag("--tangential", tangential, "checkerboard: also estimate tangential distortion "
+    "(p1, p2; by default they are fixed at 0)");
+  app.add_flag("--fit-encoder-scale", fit_encoder_scale, "checkerboard: fit the encoder scale "
+    "(rad per count) instead of taking it from the encoder's counts per revolution");
+  app.add_flag("--no-laser-off-frames", no_laser_off, "checkerboard: find the board corners in the "
+    "laser frames and extract the stripe with a top-hat, without the laser-off frame of each pose");
   app.add_option("--world", world_file, "depth: world YAML")->check(CLI::ExistingFile);
   app.add_option("--camera-out", camera_out, "camera_info YAML to write");
   app.add_option("--laser-out", laser_out, "laser/stage YAML to write");
@@ -69,6 +85,11 @@ int main(int argc, char ** argv)
       mantis_scanner::sim::CheckerboardCalibrationOptions o;
       o.work_dir = work_dir;
       o.seed = seed;
+      o.camera_views = camera_views;
+      o.supersample = supersample;
+      o.zero_tangent_dist = !tangential;
+      o.laser_off_frames = !no_laser_off;
+      o.known_encoder_scale = !fit_encoder_scale;
       if (!camera_in.empty()) {o.camera = mantis_scanner::load_camera_info(camera_in);}
       o.progress = [](const std::string & m) {std::fprintf(stderr, "%s\n", m.c_str());};
       const auto cal = mantis_scanner::sim::calibrate_from_checkerboards(o);

@@ -107,36 +107,60 @@ CheckerboardCalibration calibrate_from_checkerboards(const CheckerboardCalibrati
 {
   o.board.validate();
   if (o.work_dir.empty()) {throw std::invalid_argument("work_dir: a folder for the board images is required");}
-  if (o.camera_views < 4 || o.laser_poses == 1 || o.laser_poses < 0 || o.frames < 10 || o.every < 1) {
+  if (o.camera_views < 4 || o.laser_poses == 1 || o.laser_poses < 0 || o.frames < 10 || o.every < 1 ||
+    o.supersample < 1 || o.supersample > 8)
+  {
     throw std::invalid_argument("camera_views >= 4, laser_poses 0 (camera only) or >= 2, "
-            "frames >= 10 and every >= 1 are required");
+            "frames >= 10, every >= 1 and supersample 1..8 are required");
   }
   std::filesystem::create_directories(o.work_dir);
   const auto say = [&](const std::string & m) {if (o.progress) {o.progress(m);}};
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  const mantis_sim::CameraIntrinsics K;   // only the raster size is used below
+  const mantis_sim::CameraIntrinsics K;   // the camera that renders; never read as a result
+  // The same camera at supersample x the resolution: pixel u of K covers the fine pixels
+  // n*u .. n*u + n-1, whose centres average to n*u + (n-1)/2.
+  mantis_sim::CameraIntrinsics K_fine = K;
+  const int n_ss = o.supersample;
+  K_fine.width = K.width * n_ss;
+  K_fine.height = K.height * n_ss;
+  K_fine.fx = K.fx * n_ss;
+  K_fine.fy = K.fy * n_ss;
+  K_fine.cx = K.cx * n_ss + 0.5 * (n_ss - 1);
+  K_fine.cy = K.cy * n_ss + 0.5 * (n_ss - 1);
   mantis_sim::RenderOptions ro;
   ro.boxes = false;
+  // Per-pixel sensor noise as at 1x: the mean of n*n fine pixels has 1/n of their noise.
+  ro.effects.noise_sigma *= n_ss;
 
-  // 1. Intrinsics: boards spread over the whole image (those leaving it are rejected by the
-  // corner finder) at 0.7-1.3 m, tilted up to ~35 degrees.
+  // 1. Intrinsics: boards on a 3 x 3 grid of image positions at 0.9-1.2 m, each view tilted by
+  // ~34 degrees up, down, left or right in turn (the other axis within +-14 degrees), so that
+  // every part of the image sees boards tilted both ways. Purely random poses (tilts uniform in
+  // +-34 degrees, positions to the image edges) left a third of the boards partly outside the
+  // image and doubled the spread of fx (0.8 px instead of 0.33 px at 0.1 px corner noise).
   CheckerboardCalibration out;
   std::vector<std::string> files;
   for (int i = 0; i < (o.camera ? 0 : o.camera_views); ++i) {
     BoardPose p;
-    p.distance = 1.0 + 0.3 * U(rng);
-    p.ox = 0.38 * U(rng);
-    p.oy = 0.28 * U(rng);
-    p.tilt_x = 0.6 * U(rng);
-    p.tilt_y = 0.6 * U(rng);
+    const int cell = i % 9;
+    const int turn = (i / 9 + i) % 4;
+    p.distance = 1.05 + 0.15 * U(rng);
+    p.ox = 0.2 * (cell % 3 - 1) + 0.04 * U(rng);
+    p.oy = 0.15 * (cell / 3 - 1) + 0.04 * U(rng);
+    const double a = 0.6;
+    p.tilt_x = turn == 0 ? a : (turn == 1 ? -a : 0.25 * U(rng));
+    p.tilt_y = turn == 2 ? a : (turn == 3 ? -a : 0.25 * U(rng));
     const mantis_sim::World w = board_world(o.board, true, 0, 0, p);
     const mantis_sim::Renderer renderer(w, 2);
     ro.effects.seed = static_cast<std::uint32_t>(o.seed * 1000 + static_cast<std::uint64_t>(i));
-    const mantis_sim::RenderResult r = renderer.render(K, camera_in_world(), ro);
+    const mantis_sim::RenderResult r = renderer.render(K_fine, camera_in_world(), ro);
+    cv::Mat rgb = r.rgb;
+    if (n_ss > 1) {
+      cv::resize(r.rgb, rgb, cv::Size(K.width, K.height), 0.0, 0.0, cv::INTER_AREA);  // block means
+    }
     const std::string f = (std::filesystem::path(o.work_dir) /
       ("camera_" + std::to_string(100 + i).substr(1) + ".png")).string();
-    cv::imwrite(f, to_bgr(r.rgb));
+    cv::imwrite(f, to_bgr(rgb));
     files.push_back(f);
   }
   if (o.camera) {
@@ -145,6 +169,7 @@ CheckerboardCalibration calibrate_from_checkerboards(const CheckerboardCalibrati
     say("rendered " + std::to_string(files.size()) + " board images for the intrinsics");
     CameraCalibrationOptions co;
     co.subpix_window = 3;   // squares are 20-40 px here: a small window stays inside one square
+    co.zero_tangent_dist = o.zero_tangent_dist;
     const CameraCalibrationResult cam = calibrate_camera(files, o.board, co);
     out.camera = cam.info;
     out.camera.camera_name = "mantis_sim_camera";
@@ -178,9 +203,11 @@ CheckerboardCalibration calibrate_from_checkerboards(const CheckerboardCalibrati
     const mantis_sim::LaserSweep sweep(renderer, K, camera_in_world(),
       sweep_params(o.frames, o.seed * 100 + static_cast<std::uint64_t>(k)));
     int used = 0;
+    const cv::Mat laser_off = o.laser_off_frames ? to_bgr(sweep.ambient_image()) : cv::Mat();
     for (int i = 0; i < sweep.frame_count(); i += o.every) {
       const mantis_sim::LaserFrame f = sweep.frame(i);
-      const LaserImagePoints pts = laser_points_from_image(camera, to_bgr(f.image), o.board, lo, 5);
+      const LaserImagePoints pts = laser_points_from_image(camera, to_bgr(f.image), o.board, lo, 5,
+        laser_off);
       if (pts.points_camera.size() < static_cast<size_t>(lo.min_points_per_image)) {continue;}
       const long ticks = std::lround(f.encoder_angle / tick_rad);
       auto & bucket = by_ticks[ticks];
@@ -207,7 +234,7 @@ CheckerboardCalibration calibrate_from_checkerboards(const CheckerboardCalibrati
     throw std::runtime_error("only " + std::to_string(planes.size()) + " encoder readings saw the "
             "stripe on two or more boards; use more laser poses or frames");
   }
-  out.stage = fit_stage_model(planes, &out.axis_rms_mm);
+  out.stage = fit_stage_model(planes, &out.axis_rms_mm, o.known_encoder_scale ? tick_rad : 0.0);
   out.axis_rms_mm *= 1e3;
   out.planes = static_cast<int>(planes.size());
   out.plane_rms_mm = rms_sum / static_cast<double>(planes.size()) * 1e3;

@@ -29,7 +29,23 @@ namespace mantis_scanner::sim
 struct CheckerboardCalibrationOptions
 {
   BoardSpec board{9, 7, 0.05};
-  int camera_views = 16;        ///< board images for the intrinsics
+  int camera_views = 24;        ///< board images for the intrinsics
+  /// The intrinsics' board images are rendered at this many times the resolution and averaged
+  /// over supersample x supersample blocks, as a sensor integrates light over each pixel. The
+  /// simulator's camera samples one ray per pixel centre: its board edges are aliased staircases
+  /// that put ~0.27 px RMS errors on the refined corners (~0.1 px at 3) and bias the
+  /// calibration by their noise (cy 241.5 instead of 239.5 from 20 views at 1). 1 = off.
+  int supersample = 3;
+  /// Calibrate without tangential (decentring) distortion, p1 = p2 = 0. With them free, p1
+  /// trades against cy: from 24 views at 0.1 px corner noise cx/cy scatter by 0.5/0.65 px
+  /// instead of 0.19/0.27 px. The simulated lens has none, nor do most webcam lenses.
+  bool zero_tangent_dist = true;
+  /// Laser poses: also take a frame of each board pose with the laser off (the sweep's ambient
+  /// frame), find the corners in it and extract the stripe against it.
+  bool laser_off_frames = true;
+  /// The stage encoder's resolution (counts per revolution) is taken as known, as from its data
+  /// sheet; only the axis and the angle offset are fitted. false = fit the scale too.
+  bool known_encoder_scale = true;
   int laser_poses = 9;          ///< board poses swept by the laser (3 across x depths); 0 = camera only
   int frames = 600;             ///< frames per sweep (the driver's default)
   int every = 3;                ///< use every N-th frame of each sweep

@@ -124,9 +124,12 @@ struct LaserCalibrationResult
 };
 
 /// Stripe points of one checkerboard image with the laser on the board, in the camera frame.
+/// `laser_off`, when given, is a frame of the same board pose without the laser (same size and
+/// type): the corners are found in it, and the stripe is extracted against it as the ambient
+/// frame (which also enables StripeParams::saturation_fallback on the white squares).
 LaserImagePoints laser_points_from_image(
   const CameraModel & camera, const cv::Mat & image, const BoardSpec & board,
-  const LaserCalibrationOptions & options, int subpix_window = 11);
+  const LaserCalibrationOptions & options, int subpix_window = 11, const cv::Mat & laser_off = cv::Mat());
 
 /// Fits the laser plane to the stripe points of all images. Throws std::invalid_argument when
 /// a file is unreadable or fewer than 3 points are found.
@@ -146,9 +149,13 @@ struct PlaneAtAngle
 /// plane relative to the first one. The returned model has base_plane = the first plane,
 /// encoder_scale_rad_per_tick = scale, angle_offset_rad = offset and rotating = true, so that
 /// plane_at_ticks(t) reproduces the measured planes. `rms_axis_m` receives the RMS distance of
-/// the axis point from the planes. Throws std::invalid_argument for fewer than 2 planes or
+/// the axis point from the planes. `known_scale_rad_per_tick` > 0 (the encoder's resolution
+/// from its data sheet, 2 pi / counts per revolution) fixes the scale, and only the offset is
+/// fitted: planes seen over a limited range of angles determine the scale poorly, and its error
+/// grows with the angle away from them. Throws std::invalid_argument for fewer than 2 planes or
 /// parallel planes.
-StageModel fit_stage_model(const std::vector<PlaneAtAngle> & planes, double * rms_axis_m = nullptr);
+StageModel fit_stage_model(const std::vector<PlaneAtAngle> & planes, double * rms_axis_m = nullptr,
+  double known_scale_rad_per_tick = 0.0);
 
 /// One stripe sample (pixel ray already undistorted: x = (u - cx) / fx style coordinates) seen at
 /// a stage encoder reading.

@@ -5,7 +5,10 @@
 // ambient frame or a running background), the strongest peak is located, tested for contrast
 // against its local background, for blooming (a long saturated run), for width (FWHM) and for
 // a competing second peak, and its centre is refined to sub-pixel precision by a thresholded
-// centroid or a three-point Gaussian (log-parabola) fit.
+// centroid or a three-point Gaussian (log-parabola) fit. A peak that saturates the laser channel
+// of a colour frame is flat-topped, and both estimators lock it onto pixel centres (up to
+// +-0.16 px on a narrow stripe); its centre is then taken from another colour channel that sees
+// the laser attenuated and does not saturate there (saturation_fallback).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -73,6 +76,14 @@ struct StripeParams
   /// which removes structures wider than the stripe (checkerboard squares, bright objects) when
   /// no ambient frame exists. Costs a full-frame filter; 0 = off. px, odd.
   int tophat_width_px = 0;
+  /// Colour frames with a single-colour laser channel (blue, green or red) and a colour ambient
+  /// frame (set_ambient; the other channels hold the scene too, so they need it): when the peak
+  /// saturates that channel (raw >= saturation_level), the sub-pixel centre comes from a
+  /// three-point Gaussian fit in the other colour channel that has the larger unsaturated peak
+  /// (a green laser also reaches the red and blue pixels, attenuated), provided its contrast is
+  /// at least fallback_min_contrast. Contrast, width and peak stay those of the laser channel.
+  bool saturation_fallback = true;
+  double fallback_min_contrast = 8.0;
 
   /// Throws std::invalid_argument naming the first bad member.
   void validate() const;
@@ -142,6 +153,7 @@ public:
     float width = 0.0f;
     float peak = 0.0f;
     RowStatus status = RowStatus::kNoPeak;
+    bool saturated = false;  ///< the raw laser channel is saturated at the peak
   };
   /// The per-row peak analysis on a prepared row: `signal` (laser channel minus background) and
   /// `raw` (laser channel) are indexed by column and valid on [valid_begin, valid_end); the peak
@@ -155,8 +167,13 @@ public:
   void check_frame(const cv::Mat & frame) const;
 
 private:
+  /// The saturation fallback for row y of a 3-channel frame: replaces r.column when another
+  /// colour channel gives an unsaturated three-point Gaussian fit near it.
+  void refine_saturated(const cv::Mat & frame, int y, RowResult & r) const;
+
   StripeParams params_;
   cv::Mat background_;      // CV_8UC1 laser-channel background, or empty
+  cv::Mat ambient_bgr_;     // CV_8UC3 ambient frame (set_ambient with a colour image), or empty
   cv::Mat background_acc_;  // CV_32FC1 running-background accumulator
 };
 
