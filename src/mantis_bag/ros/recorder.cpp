@@ -1,14 +1,23 @@
 #include "mantis_bag/recorder.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <condition_variable>
+#include <cstring>
 #include <ctime>
+#include <deque>
 #include <regex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 #include "mantis_interfaces/registry.hpp"
@@ -82,6 +91,13 @@ void RecorderOptions::validate() const
   }
   if (discovery_period.count() <= 0) {
     throw std::invalid_argument("RecorderOptions.discovery_period must be positive");
+  }
+  if (writer_nice < 0 || writer_nice > 19) {
+    throw std::invalid_argument("RecorderOptions.writer_nice must be 0..19, got " +
+            std::to_string(writer_nice));
+  }
+  if (max_queued_bytes == 0) {
+    throw std::invalid_argument("RecorderOptions.max_queued_bytes must be positive");
   }
   writer.validate();
 }
@@ -179,6 +195,24 @@ struct Recorder::Impl
     return std::find(options.topics.begin(), options.topics.end(), topic) != options.topics.end();
   }
 
+  // Background writer (options.background_writer): received messages wait here in order.
+  struct Pending
+  {
+    TopicHandle handle;
+    std::string topic;
+    std::shared_ptr<const mantis::SerializedMessage> msg;
+    std::int64_t recv;
+    std::int64_t sent;
+  };
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv;  // writer: work or stop
+  std::condition_variable space_cv;  // callbacks: room in the queue
+  std::deque<Pending> queue;
+  std::size_t queued_bytes = 0;
+  bool accepting = false;
+  bool stop_writer = false;
+  std::thread writer_thread;
+
   void on_message(
     const TopicHandle & handle, const std::string & topic,
     const std::shared_ptr<const mantis::SerializedMessage> & msg)
@@ -187,6 +221,27 @@ struct Recorder::Impl
       msg->info.received_timestamp_ns : system_now_ns();
     const std::int64_t sent = msg->info.source_timestamp_ns != 0 ?
       msg->info.source_timestamp_ns : recv;
+    if (!options.background_writer) {
+      write_one(handle, topic, msg, recv, sent);
+      return;
+    }
+    const std::size_t bytes = msg->data.size();
+    std::unique_lock<std::mutex> lock(queue_mutex);
+    // A message larger than the whole limit is queued once the queue is empty.
+    space_cv.wait(lock, [&] {
+        return !accepting || queue.empty() || queued_bytes + bytes <= options.max_queued_bytes;
+      });
+    if (!accepting) {return;}
+    queue.push_back({handle, topic, msg, recv, sent});
+    queued_bytes += bytes;
+    lock.unlock();
+    queue_cv.notify_one();
+  }
+
+  void write_one(
+    const TopicHandle & handle, const std::string & topic,
+    const std::shared_ptr<const mantis::SerializedMessage> & msg, std::int64_t recv, std::int64_t sent)
+  {
     std::lock_guard<std::mutex> lock(mutex);
     if (!open) {return;}
     const auto bytes = std::as_bytes(std::span<const std::uint8_t>(msg->data));
@@ -201,6 +256,65 @@ struct Recorder::Impl
       return;
     }
     ++counts[topic];
+  }
+
+  void lower_writer_priority() const
+  {
+    if (options.writer_nice > 0) {
+      // Linux: the nice value of a thread, addressed by its thread id.
+      if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), options.writer_nice) != 0) {
+        spdlog::warn("recorder: cannot set the writer thread's nice value to {}: {}",
+          options.writer_nice, std::strerror(errno));
+      }
+    }
+    if (options.writer_idle) {
+      sched_param sp{};
+      sp.sched_priority = 0;
+      const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_IDLE, &sp);
+      if (rc != 0) {
+        spdlog::warn("recorder: cannot give the writer thread SCHED_IDLE: {}", std::strerror(rc));
+      }
+    }
+  }
+
+  void run_writer()
+  {
+    lower_writer_priority();
+    std::unique_lock<std::mutex> lock(queue_mutex);
+    while (true) {
+      queue_cv.wait(lock, [this] {return stop_writer || !queue.empty();});
+      if (queue.empty()) {return;}  // stopping and drained
+      Pending p = std::move(queue.front());
+      queue.pop_front();
+      lock.unlock();
+      write_one(p.handle, p.topic, p.msg, p.recv, p.sent);
+      const std::size_t bytes = p.msg->data.size();
+      p.msg.reset();  // the writer holds its own reference while the bytes are pending
+      lock.lock();
+      queued_bytes -= bytes;
+      space_cv.notify_all();
+    }
+  }
+
+  void start_writer()
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    accepting = true;
+    stop_writer = false;
+    writer_thread = std::thread([this] {run_writer();});
+  }
+
+  /// Lets the writer thread write everything queued, then joins it.
+  void drain_writer()
+  {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      accepting = false;
+      stop_writer = true;
+    }
+    queue_cv.notify_all();
+    space_cv.notify_all();
+    if (writer_thread.joinable()) {writer_thread.join();}
   }
 };
 
@@ -232,6 +346,7 @@ void Recorder::start()
     impl_->writer.open(impl_->options.writer);
     impl_->open = true;
   }
+  if (impl_->options.background_writer) {impl_->start_writer();}
   impl_->report("recording to " + impl_->writer.directory().string());
   poll_graph();
   impl_->timer = impl_->node->create_wall_timer(impl_->options.discovery_period,
@@ -298,6 +413,16 @@ void Recorder::stop()
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     if (!impl_->open) {return;}
+    if (!impl_->options.background_writer) {
+      impl_->open = false;
+      subs.swap(impl_->subscriptions);
+      impl_->writer.close();
+    }
+  }
+  if (impl_->options.background_writer) {
+    // Everything received so far goes into the bag before it is closed.
+    impl_->drain_writer();
+    std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->open = false;
     subs.swap(impl_->subscriptions);
     impl_->writer.close();

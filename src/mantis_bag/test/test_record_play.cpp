@@ -497,6 +497,82 @@ TEST(RecordPlay, RecorderComponentRecordsInProcess)
   EXPECT_EQ(msgs[0].topic, "/in_process");
 }
 
+TEST(RecordPlay, BackgroundWriterKeepsEveryMessageInOrder)
+{
+  // The writer thread at the lowest priority, zstd, and a queue limit far below the recorded
+  // payload (callbacks wait for the writer): every message is written, in publish order, with
+  // its bytes.
+  const fs::path bag = fresh_dir("background");
+  auto ctx = make_context();
+  const auto * factory = mantis::components::find_factory("mantis_bag::RecorderNode");
+  ASSERT_NE(factory, nullptr) << "mantis_bag::RecorderNode is not registered";
+  mantis::NodeOptions options;
+  options.context(ctx).enable_rosout(false).start_parameter_event_publisher(false)
+  .start_parameter_services(false)
+  .append_parameter_override("uri", mantis::ParameterValue(bag.string()))
+  .append_parameter_override("topics", mantis::ParameterValue(std::vector<std::string>{"/bulk"}))
+  .append_parameter_override("compression", mantis::ParameterValue(std::string("zstd")))
+  .append_parameter_override("background_writer", mantis::ParameterValue(true))
+  .append_parameter_override("writer_nice", mantis::ParameterValue(std::int64_t{19}))
+  .append_parameter_override("writer_idle", mantis::ParameterValue(true))
+  .append_parameter_override("max_queued_mb", mantis::ParameterValue(std::int64_t{1}));
+  auto instance = (*factory)(options);
+  auto recorder_node = std::dynamic_pointer_cast<mantis_bag::RecorderNode>(instance.node);
+  ASSERT_NE(recorder_node, nullptr);
+  constexpr int kMessages = 40;
+  const std::string padding(200000, 'x');
+  {
+    Spinner spin(ctx, instance.node);
+    auto pub_node = make_node(ctx, "bulk_publisher");
+    auto pub = pub_node->create_publisher<std_msgs::msg::String>("/bulk", mantis::QoS(kMessages).reliable());
+    ASSERT_TRUE(wait_until([&] {
+        return !recorder_node->recorder().subscribed_topics().empty();
+      }, 10s));
+    ASSERT_TRUE(pub->wait_for_matched(1, 10s));
+    for (int i = 0; i < kMessages; ++i) {
+      std_msgs::msg::String m;
+      m.data = "bulk " + std::to_string(i) + " " + padding;
+      pub->publish(m);
+    }
+    ASSERT_TRUE(wait_until([&] {
+        return total(recorder_node->recorder().message_counts()) >= kMessages;
+      }, 30s)) << "written " << total(recorder_node->recorder().message_counts());
+  }
+  EXPECT_EQ(recorder_node->recorder().write_errors(), 0u);
+  instance = {};
+  recorder_node.reset();
+  const auto msgs = read_all(bag);
+  ASSERT_EQ(msgs.size(), static_cast<std::size_t>(kMessages));
+  for (int i = 0; i < kMessages; ++i) {
+    const auto & d = msgs[static_cast<std::size_t>(i)].data;
+    const std::string expected = "bulk " + std::to_string(i) + " " + padding;
+    // CDR: 4-byte encapsulation, 4-byte length (with the terminating NUL), the characters,
+    // padding to 4 bytes.
+    ASSERT_EQ(d.size(), (8 + expected.size() + 1 + 3) / 4 * 4) << "message " << i;
+    EXPECT_EQ(std::string(reinterpret_cast<const char *>(d.data()) + 8, expected.size()), expected)
+      << "message " << i << " is out of order or altered";
+  }
+}
+
+TEST(RecordPlay, RecorderComponentRejectsBadWriterNice)
+{
+  auto ctx = make_context();
+  const auto * factory = mantis::components::find_factory("mantis_bag::RecorderNode");
+  ASSERT_NE(factory, nullptr);
+  mantis::NodeOptions options;
+  options.context(ctx).enable_rosout(false).start_parameter_event_publisher(false)
+  .start_parameter_services(false)
+  .append_parameter_override("uri", mantis::ParameterValue(fresh_dir("bad_nice").string()))
+  .append_parameter_override("topics", mantis::ParameterValue(std::vector<std::string>{"/x"}))
+  .append_parameter_override("writer_nice", mantis::ParameterValue(std::int64_t{25}));
+  try {
+    (void)(*factory)(options);
+    FAIL() << "writer_nice 25 was accepted";
+  } catch (const std::exception & e) {
+    EXPECT_NE(std::string(e.what()).find("writer_nice"), std::string::npos) << e.what();
+  }
+}
+
 namespace
 {
 /// Removes this run's bags (record_play/<pid>) when every test passed.

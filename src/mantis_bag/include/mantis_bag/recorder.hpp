@@ -17,6 +17,7 @@
 /// @endcode
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -42,6 +43,21 @@ struct RecorderOptions
   std::vector<std::string> exclude;       ///< topics never recorded (with all / regex)
   BagWriterOptions writer;
   std::chrono::milliseconds discovery_period{200};
+  /// Write (and compress) on a dedicated writer thread: the subscription callbacks only queue the
+  /// received message (no copy), so recording does not hold up the executor that runs them. The
+  /// bag's records are the same, in the same order (one FIFO queue); message_counts() counts
+  /// written messages, so it lags the callbacks by the queue.
+  bool background_writer = false;
+  /// Linux nice increment of the writer thread (0..19; background_writer only): the scheduler
+  /// then gives the cores to the perception pipeline first and the writer catches up when they
+  /// are idle.
+  int writer_nice = 0;
+  /// SCHED_IDLE for the writer thread (background_writer only): it runs only on otherwise idle
+  /// cores. With a loaded machine the queue can then fill up to max_queued_bytes.
+  bool writer_idle = false;
+  /// Bytes of message payload the writer queue may hold; a callback that would exceed it waits
+  /// until the writer has caught up (back-pressure, as without background_writer).
+  std::size_t max_queued_bytes = std::size_t{256} << 20;
   /// One line per event (topic subscribed, skipped); empty: spdlog info.
   std::function<void(const std::string &)> progress;
 
