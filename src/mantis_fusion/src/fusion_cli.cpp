@@ -39,6 +39,14 @@ void add_mrf_options(CLI::App& app, MrfParams& p, double& max_seconds, long& max
   app.add_option("--guide-blur", p.guide_blur_sigma, "Gaussian blur (pixels) of the guide before edge weights")
       ->capture_default_str();
   app.add_option("--min-edge-weight", p.min_edge_weight, "lower bound of edge weights")->capture_default_str();
+  app.add_option("--first-order", p.first_order_weight,
+                 "weight of the optional edge-weighted Huber first-difference term (0 = second order only)")
+      ->capture_default_str();
+  app.add_option("--first-order-exponent", p.first_order_scale_exponent,
+                 "exponent of the scale in the per-pixel first-difference weight")
+      ->capture_default_str();
+  app.add_option("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas")
+      ->capture_default_str();
   app.add_option("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting")
       ->capture_default_str();
   app.add_option("--coarse-iterations", p.coarse_outer_iterations, "IRLS iterations on each coarse level")
@@ -181,7 +189,9 @@ int main(int argc, char** argv) {
   auto* miss = up->add_option("--missing-value", missing, "depth value meaning 'no measurement' (e.g. 0)");
   add_mrf_options(*up, up_params, up_seconds, up_iterations);
 
-  MrfParams ev_params;
+  // Defaults of the evaluation: the parameter set tuned on this benchmark (see middlebury.hpp);
+  // every --option overrides its field.
+  MrfParams ev_params = mantis_fusion::middlebury_mrf_params();
   double ev_seconds = std::numeric_limits<double>::infinity();
   long ev_iterations = 1000;  // default budget: reproducible on any machine
   std::string dir;

@@ -25,6 +25,15 @@ cv::Mat read_image(const std::string& path, int flags, int expected_type) {
 
 }  // namespace
 
+MrfParams middlebury_mrf_params() {
+  MrfParams p;
+  p.min_edge_weight = 0.002;
+  p.first_order_weight = 20.0;
+  p.first_order_huber = 0.0125;
+  p.first_order_scale_exponent = 0.0;
+  return p;
+}
+
 double rmse(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.channels() != 1 || b.channels() != 1) {
     throw std::invalid_argument("rmse: images must be single-channel and of equal size");

@@ -37,6 +37,15 @@ void MrfParams::validate() const {
   positive(data_huber, "data_huber");
   positive(smooth_huber, "smooth_huber");
   positive(edge_sigma, "edge_sigma");
+  if (!(std::isfinite(first_order_weight) && first_order_weight >= 0.0)) {
+    throw std::invalid_argument("MrfParams.first_order_weight must be >= 0 (0 = none), got " +
+                                std::to_string(first_order_weight));
+  }
+  if (!(first_order_scale_exponent >= 0.0 && first_order_scale_exponent <= 4.0)) {
+    throw std::invalid_argument("MrfParams.first_order_scale_exponent must be in [0, 4], got " +
+                                std::to_string(first_order_scale_exponent));
+  }
+  positive(first_order_huber, "first_order_huber");
   if (!(guide_blur_sigma >= 0.0 && std::isfinite(guide_blur_sigma))) {
     throw std::invalid_argument("MrfParams.guide_blur_sigma must be >= 0");
   }
@@ -75,6 +84,8 @@ struct Level {
   int w = 0, h = 0, k = 1;
   std::vector<float> eh, ev;      // lambda_l * edge weight of the horizontal / vertical second difference
   std::vector<float> ah, av;      // eh, ev times the current Huber IRLS weight
+  std::vector<float> fh, fv;      // lambda_1 * edge weight of the first difference to x+1 / y+1 (optional term)
+  std::vector<float> gh, gv;      // fh, fv times the current Huber IRLS weight
   std::vector<float> ad;          // per measurement: confidence times Huber IRLS weight
   std::vector<float> b, inv_diag; // right-hand side and Jacobi preconditioner of the current quadratic
   std::vector<float> x;           // iterate
@@ -156,7 +167,8 @@ struct MrfSolver::Impl {
   cv::Mat depth_in;             // measurements as given (for initialisation)
   std::vector<Level> levels;    // levels[0] = full scale, back() = coarsest
   double sigma = 1.0;
-  float delta_d = 1.0f, delta_s = 1.0f;
+  float delta_d = 1.0f, delta_s = 1.0f, delta_1 = 1.0f;
+  bool first_order = false;     // the optional first-difference term is on
   int nthreads = 1;
   bool initialised = false;
   bool converged = false;
@@ -234,6 +246,25 @@ struct MrfSolver::Impl {
           }
         }
       }
+      if (first_order) {
+        lv.fh.assign(n, 0.0f);
+        lv.fv.assign(n, 0.0f);
+        const float lambda1 = static_cast<float>(params.first_order_weight *
+                                                 std::pow(static_cast<double>(lv.k), params.first_order_scale_exponent));
+        for (int y = 0; y < lv.h; ++y) {
+          const float* row = g.ptr<float>(y);
+          for (int x = 0; x < lv.w; ++x) {
+            const size_t i = static_cast<size_t>(y) * lv.w + x;
+            const float* c = row + x * ch;
+            if (x + 1 < lv.w) lv.fh[i] = lambda1 * std::max(wmin, std::exp(-diff2(c, c + ch) * inv2s2));
+            if (y + 1 < lv.h) {
+              lv.fv[i] = lambda1 * std::max(wmin, std::exp(-diff2(c, g.ptr<float>(y + 1) + x * ch) * inv2s2));
+            }
+          }
+        }
+        lv.gh.resize(n);
+        lv.gv.resize(n);
+      }
       lv.ah.resize(n);
       lv.av.resize(n);
       lv.b.resize(n);
@@ -297,6 +328,8 @@ struct MrfSolver::Impl {
     const float inv_k2 = 1.0f / static_cast<float>(k * k);
     const float* m = lv.m.data();
     const float* ad = lv.ad.data();
+    const float* gh = first_order ? lv.gh.data() : nullptr;  // null: no first-difference term
+    const float* gv = first_order ? lv.gv.data() : nullptr;
     double pap = 0.0;
 #pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : pap)
     for (int yy = 0; yy < h; ++yy) {
@@ -319,6 +352,18 @@ struct MrfSolver::Impl {
         v += ad[j] * m[j] * inv_k2;
         yr[x] = v;
         acc += static_cast<double>(v) * pr[x];
+      }
+      if (gh) {  // optional first-difference term, in its own pass so the default loop stays branch-free
+        for (int x = 0; x < w; ++x) {
+          const size_t i = o + x;
+          float v = 0.0f;
+          if (x + 1 < w) v += gh[i] * (pr[x] - pr[x + 1]);
+          if (x > 0) v += gh[i - 1] * (pr[x] - pr[x - 1]);
+          if (yy + 1 < h) v += gv[i] * (pr[x] - pr[x + w]);
+          if (yy > 0) v += gv[i - w] * (pr[x] - pr[x - w]);
+          yr[x] += v;
+          acc += static_cast<double>(v) * pr[x];
+        }
       }
       pap += acc;
     }
@@ -344,6 +389,13 @@ struct MrfSolver::Impl {
       for (int xx = 1; xx + 1 < w; ++xx) acc += lv.eh[o + xx] * huber(xr[xx - 1] - 2.0f * xr[xx] + xr[xx + 1], ds);
       if (yy > 0 && yy + 1 < h) {
         for (int xx = 0; xx < w; ++xx) acc += lv.ev[o + xx] * huber(xr[xx - w] - 2.0f * xr[xx] + xr[xx + w], ds);
+      }
+      if (first_order) {
+        const double d1 = delta_1;
+        for (int xx = 0; xx + 1 < w; ++xx) acc += lv.fh[o + xx] * huber(xr[xx + 1] - xr[xx], d1);
+        if (yy + 1 < h) {
+          for (int xx = 0; xx < w; ++xx) acc += lv.fv[o + xx] * huber(xr[xx + w] - xr[xx], d1);
+        }
       }
       es += acc;
     }
@@ -374,6 +426,13 @@ struct MrfSolver::Impl {
                             ? lv.ev[o + xx] * huber_weight(xr[xx - w] - 2.0f * xr[xx] + xr[xx + w], ds)
                             : 0.0f;
       }
+      if (first_order) {
+        const float d1 = delta_1;
+        for (int xx = 0; xx < w; ++xx) {
+          lv.gh[o + xx] = xx + 1 < w ? lv.fh[o + xx] * huber_weight(xr[xx + 1] - xr[xx], d1) : 0.0f;
+          lv.gv[o + xx] = yy + 1 < h ? lv.fv[o + xx] * huber_weight(xr[xx + w] - xr[xx], d1) : 0.0f;
+        }
+      }
     }
 #pragma omp parallel for num_threads(nthreads) schedule(static)
     for (int yy = 0; yy < h; ++yy) {
@@ -386,6 +445,11 @@ struct MrfSolver::Impl {
         if (xx + 1 < w) d += lv.ah[i + 1];
         if (yy > 0) d += lv.av[i - w];
         if (yy + 1 < h) d += lv.av[i + w];
+        if (first_order) {
+          d += lv.gh[i] + lv.gv[i];
+          if (xx > 0) d += lv.gh[i - 1];
+          if (yy > 0) d += lv.gv[i - w];
+        }
         const size_t j = jo + static_cast<size_t>(xx / k);
         d += lv.ad[j] * inv_k2 * inv_k2;
         lv.inv_diag[i] = d > 0.0f ? 1.0f / d : 0.0f;
@@ -607,6 +671,8 @@ MrfSolver::MrfSolver(const cv::Mat& depth, const cv::Mat& guide, int scale, cons
   }
   s.delta_d = static_cast<float>(params.data_huber * s.sigma);
   s.delta_s = static_cast<float>(params.smooth_huber * s.sigma);
+  s.delta_1 = static_cast<float>(params.first_order_huber * s.sigma);
+  s.first_order = params.first_order_weight > 0.0;
   s.build_levels(guide);
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "mantis_fusion/middlebury.hpp"
@@ -21,6 +22,30 @@ TEST(Middlebury, CropOfDollsX4MrfBeatsBicubicAndBilinear) {
               r.at("bilinear"), r.at("bicubic"), r.at("joint_bilateral"), r.at("guided"));
   EXPECT_LT(r.at("mrf"), 0.8 * r.at("bilinear"));
   EXPECT_LT(r.at("mrf"), r.at("bicubic"));
+}
+
+TEST(Middlebury, TunedMrfBeatsGuidedFilterOnCropsOfEveryScene) {
+  // Regression guard of the tuned parameter set (middlebury_mrf_params): centred 384x384 crops of the
+  // three scenes at factor 16, with the CLI's default budget of 1000 CG iterations (measured: ratios
+  // 0.77, 0.62, 0.84, geomean 0.74; MrfParams{} gave 0.94, 0.81, 0.95 at 600 iterations). The full-image figure is the
+  // CLI's (mantis fusion eval-middlebury DIR).
+  const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
+  if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
+  mf::MiddleburyOptions opt;
+  opt.factors = {16};
+  opt.crop = 384;
+  opt.mrf_budget = mf::MrfBudget::iterations(1000);
+  const auto report = mf::evaluate_middlebury(dir, opt);
+  ASSERT_EQ(report.cases.size(), 3u);
+  for (const auto& c : report.cases) {
+    const double ratio = c.rmse.at("mrf") / c.rmse.at("guided");
+    std::printf("%s crop: mrf %.3f guided %.3f ratio %.3f\n", mf::MiddleburyReport::key(c).c_str(), c.rmse.at("mrf"),
+                c.rmse.at("guided"), ratio);
+    EXPECT_LT(ratio, 0.9) << mf::MiddleburyReport::key(c);
+  }
+  const double g = report.geomean_rmse.at("mrf") / report.geomean_rmse.at("guided");
+  std::printf("geomean ratio to guided %.3f\n", g);
+  EXPECT_LT(g, 0.8);
 }
 
 TEST(Middlebury, FullImageBaselinesReproduceReferenceFiguresOnDolls) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -143,6 +144,36 @@ TEST(Mrf, DepthStepOnAColourEdgeStaysSharp) {
   EXPECT_NEAR(out.at<float>(64, 65), s.depth.at<float>(64, 65), 0.05);
 }
 
+TEST(Mrf, FirstOrderTermSnapsAStepToTheColourEdgeAndKeepsEnergyMonotone) {
+  // A 1 m step on a colour edge that lies inside 4x4 measurement blocks: at its minimum the
+  // second-difference prior alone smears it into a ramp between block centres (a ramp of width L costs
+  // sum |x''| = 2S/L, the step 2S); the edge-weighted first-difference term puts it on the edge.
+  const Scene s = make_scene(96, 64, 30, 70);  // box edges at x = 30 and 70: inside 4-pixel blocks
+  const int k = 4;
+  const cv::Mat low = observe(s.depth, k, 0.005, 8);
+  mf::MrfParams second = test_params();
+  mf::MrfParams mixed = second;
+  mixed.first_order_weight = 20.0;  // the Middlebury-tuned values (middlebury_mrf_params)
+  mixed.first_order_huber = 0.0125;
+  mixed.min_edge_weight = 0.002;
+  const cv::Mat out2 = mf::upsample_depth_mrf(low, s.guide, k, second);
+  mf::MrfSolver solver(low, s.guide, k, mixed);
+  solver.solve(mf::MrfBudget::iterations(30));
+  for (int i = 0; i < 30; ++i) solver.resume(mf::MrfBudget::iterations(17));
+  solver.resume(mf::MrfBudget::unlimited());
+  const auto& tr = solver.trace();
+  for (size_t i = 1; i < tr.size(); ++i) EXPECT_LE(tr[i].energy, tr[i - 1].energy) << "energy rose at trace entry " << i;
+  EXPECT_DOUBLE_EQ(solver.energy(solver.depth()), solver.status().energy);
+  const cv::Mat out1 = solver.depth();
+  const cv::Rect band(26, 20, 8, 24);  // +-4 pixels around the left box edge, rows inside the box
+  const double e2 = rmse_in(out2, s.depth, band), e1 = rmse_in(out1, s.depth, band);
+  std::printf("step band RMSE: second order only %.4f m, with first-order term %.4f m\n", e2, e1);
+  EXPECT_LT(e1, 0.01);
+  EXPECT_LT(e1, 0.6 * e2);
+  // Away from edges the planes stay accurate.
+  EXPECT_LT(rmse_in(out1, s.depth, cv::Rect(40, 22, 24, 20)), 0.01);
+}
+
 TEST(Mrf, ZeroConfidenceIgnoresAnOutlier) {
   const Scene s = make_scene(96, 64, 200, 200);  // no box: one plane
   // An outlier of 2 sigma: inside the data term's quadratic zone, so with full confidence it pulls
@@ -170,6 +201,14 @@ TEST(Mrf, InvalidInputsThrowNamingTheInput) {
   EXPECT_THROW(mf::MrfSolver(low8, s.guide, 2), std::invalid_argument);
   cv::Mat all_nan(low.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   EXPECT_THROW(mf::MrfSolver(all_nan, s.guide, 2), std::invalid_argument);
+  mf::MrfParams q;
+  q.first_order_weight = -1.0;
+  try {
+    mf::MrfSolver bad(low, s.guide, 2, q);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("first_order_weight"), std::string::npos);
+  }
   mf::MrfParams p;
   p.smoothness_weight = -1.0;
   try {

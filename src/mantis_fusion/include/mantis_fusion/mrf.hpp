@@ -10,6 +10,7 @@
 ///
 ///   E(x) = sum_j c_j H_dd( mean_{p in B_j} x_p - z_j )
 ///        + lambda * scale^e * sum_p sum_{dir in {u, v}} w_{p,dir} H_ds( x_{p-dir} - 2 x_p + x_{p+dir} )
+///        [ + lambda_1 * scale^e1 * sum_p sum_{dir} f_{p,dir} H_d1( x_{p+dir} - x_p )   (optional, off by default) ]
 ///
 /// with e = smoothness_scale_exponent, H_d the Huber penalty (quadratic below d, linear above), c_j the optional per-measurement
 /// confidence, and w_{p,dir} an edge weight from the guide image that falls towards min_edge_weight
@@ -43,8 +44,10 @@
 
 namespace mantis_fusion {
 
-/// Parameters of the MRF. Defaults were tuned on crops of the noisy-Middlebury scenes (dolls, laundry,
-/// reindeer; factors 2..16) and are dimensionless (see noise_sigma).
+/// Parameters of the MRF. Defaults are dimensionless (see noise_sigma); they are what the pipeline
+/// (FusionNode, detection dataset generation) runs with and are kept fixed so that its output does not
+/// change. The set tuned on the noisy-Middlebury benchmark is mantis_fusion::middlebury_mrf_params()
+/// (middlebury.hpp): it switches the optional first-difference term on and lowers min_edge_weight.
 struct MrfParams {
   /// Smoothness weight lambda (per guide pixel, multiplied by scale^smoothness_scale_exponent).
   double smoothness_weight = 10.0;
@@ -68,6 +71,19 @@ struct MrfParams {
   double guide_blur_sigma = 1.5;
   /// Lower bound of the edge weight (keeps the system well posed across strong edges).
   double min_edge_weight = 0.01;
+  /// Weight lambda_1 of an optional first-difference term (a mixed first/second-order prior; not TGV,
+  /// which would add an auxiliary slope field):
+  /// E += lambda_1 * scale^first_order_scale_exponent * sum_p sum_{dir} f_{p,dir} H_d1(x_{p+dir} - x_p), with
+  /// f the colour-edge weight of the pixel pair (p, p+dir) (same edge_sigma / min_edge_weight law, on the
+  /// pair's own colour difference). Second differences alone make a blurred ramp cheaper than a step
+  /// (sum |x''| of a ramp of width L is 2S/L, of a step 2S); a first-difference term costs any
+  /// monotone transition the same total variation S, so the edge weights decide where the step goes and
+  /// steps snap to colour edges. 0 (default) = the pure second-order model.
+  double first_order_weight = 0.0;
+  /// Exponent of the scale in the per-pixel first-difference weight.
+  double first_order_scale_exponent = 0.0;
+  /// Huber threshold of the first-difference term, in units of noise_sigma.
+  double first_order_huber = 0.5;
   /// Conjugate-gradient iterations between two reweightings at full scale.
   int cg_iterations_per_reweight = 10;
   /// IRLS outer iterations on each coarser pyramid level (initialisation).
