@@ -409,16 +409,16 @@ private:
         }
         if (body["choices"]) {
           if (!body["choices"].IsSequence()) {fail(body["choices"], "'choices' expects a list");}
-          std::string list;
+          std::string choices;
           bool allowed = false;
           for (const YAML::Node & c : body["choices"]) {
             const std::string choice = scalar(c, scope, "choices");
             allowed = allowed || choice == scope.vars[name];
-            list += (list.empty() ? "" : ", ") + choice;
+            choices += (choices.empty() ? "" : ", ") + choice;
           }
           if (!allowed) {
             fail(body, "launch argument '" + name + "' is '" + scope.vars[name] + "'; expected one of: " +
-              list);
+              choices);
           }
         }
         if (depth == 0) {out_.args[name] = scope.vars[name];}
