@@ -106,14 +106,10 @@ FusionNode::FusionNode(const mantis::NodeOptions & options)
         info_ = std::move(m);
         // A pair that completed before the first camera_info (the driver publishes the info after
         // the images) is fused now rather than lost.
-        if (pending_image_ && pending_depth_) {
-          auto image = std::move(pending_image_);
-          auto depth = std::move(pending_depth_);
-          fuse(image, depth);
-        } else if (pending_image_ && pending_cloud_) {
-          auto image = std::move(pending_image_);
-          auto cloud = std::move(pending_cloud_);
-          fuse_cloud(image, cloud);
+        if (pending_fuse_) {
+          const auto fuse_pending = std::move(pending_fuse_);
+          pending_fuse_ = nullptr;
+          fuse_pending();
         }
       });
 }
@@ -123,8 +119,7 @@ void FusionNode::fuse(const std::shared_ptr<const Image> & image,
 {
   if (!info_) {
     MANTIS_INFO(get_logger(), "no /camera/camera_info yet; the frame is fused when it arrives");
-    pending_image_ = image;
-    pending_depth_ = depth_msg;
+    pending_fuse_ = [this, image, depth_msg] {fuse(image, depth_msg);};
     return;
   }
   if (depth_msg->encoding != "32FC1" || image->width != depth_msg->width ||
@@ -145,8 +140,7 @@ void FusionNode::fuse_cloud(const std::shared_ptr<const Image> & image,
 {
   if (!info_) {
     MANTIS_INFO(get_logger(), "no /camera/camera_info yet; the frame is fused when it arrives");
-    pending_image_ = image;
-    pending_cloud_ = cloud;
+    pending_fuse_ = [this, image, cloud] {fuse_cloud(image, cloud);};
     return;
   }
   const sensor_msgs::msg::PointField * z = nullptr;

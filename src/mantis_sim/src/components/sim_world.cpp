@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 
 #include "diagnostic_msgs/msg/diagnostic_array.hpp"
@@ -131,6 +132,18 @@ sensor_msgs::msg::CameraInfo to_camera_info(const CameraIntrinsics & K,
   ci.r = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   ci.p = {K.fx, 0, K.cx, 0, 0, K.fy, K.cy, 0, 0, 0, 1, 0};
   return ci;
+}
+
+/// Appends "key: value" pairs (numbers as text) to a diagnostic status.
+void add_values(diagnostic_msgs::msg::DiagnosticStatus & st,
+  std::initializer_list<std::pair<const char *, double>> values)
+{
+  for (const auto & [key, value] : values) {
+    diagnostic_msgs::msg::KeyValue kv;
+    kv.key = key;
+    kv.value = std::to_string(value);
+    st.values.push_back(std::move(kv));
+  }
 }
 
 }  // namespace
@@ -492,14 +505,8 @@ void SimWorld::step()
       st.name = c.body;
       st.hardware_id = c.obstacle_id;
       st.message = c.obstacle_kind;
-      for (const auto & [k, v] : {std::pair<const char *, double>{"x", c.position.x()}, {"y", c.position.y()},
-          {"z", c.position.z()}, {"depth", c.penetration_depth}})
-      {
-        diagnostic_msgs::msg::KeyValue kv;
-        kv.key = k;
-        kv.value = std::to_string(v);
-        st.values.push_back(kv);
-      }
+      add_values(st, {{"x", c.position.x()}, {"y", c.position.y()}, {"z", c.position.z()},
+        {"depth", c.penetration_depth}});
       contacts->status.push_back(std::move(st));
     }
     s.contacts_pub->publish(std::move(contacts));
@@ -515,15 +522,8 @@ void SimWorld::step()
       diagnostic_msgs::msg::DiagnosticStatus st;
       st.name = s.world.doors[i].id;
       st.message = ds.locked ? "locked" : ds.latched ? "latched" : "unlatched";
-      for (const auto & [k, v] : {std::pair<const char *, double>{"open_angle", ds.angle},
-          {"velocity", ds.velocity}, {"lever_angle", ds.lever_angle}, {"latched", ds.latched ? 1.0 : 0.0},
-          {"locked", ds.locked ? 1.0 : 0.0}, {"held", ds.held ? 1.0 : 0.0}})
-      {
-        diagnostic_msgs::msg::KeyValue kv;
-        kv.key = k;
-        kv.value = std::to_string(v);
-        st.values.push_back(kv);
-      }
+      add_values(st, {{"open_angle", ds.angle}, {"velocity", ds.velocity}, {"lever_angle", ds.lever_angle},
+        {"latched", ds.latched ? 1.0 : 0.0}, {"locked", ds.locked ? 1.0 : 0.0}, {"held", ds.held ? 1.0 : 0.0}});
       doors->status.push_back(std::move(st));
     }
     s.doors_pub->publish(std::move(doors));

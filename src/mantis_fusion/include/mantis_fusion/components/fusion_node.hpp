@@ -36,6 +36,7 @@
 ///                                        pitched 0.55 rad down, the simulator's mount)
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -99,8 +100,7 @@ private:
   Params params_;
   std::shared_ptr<const sensor_msgs::msg::CameraInfo> info_;
   /// The latest pair that arrived before any camera_info (fused when the first one comes).
-  std::shared_ptr<const Image> pending_image_, pending_depth_;
-  std::shared_ptr<const PointCloud2> pending_cloud_;
+  std::function<void()> pending_fuse_;   ///< a pair that completed before the first camera_info
   mantis::ExactTimeSynchronizer<Image, Image> sync_{4};
   mantis::ExactTimeSynchronizer<Image, PointCloud2> cloud_sync_{4};
   std::shared_ptr<mantis::Subscription<Image>> image_sub_, depth_sub_;
