@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -46,6 +47,29 @@ void add_mrf_options(CLI::App& app, MrfParams& p, double& max_seconds, long& max
                  "exponent of the scale in the per-pixel first-difference weight")
       ->capture_default_str();
   app.add_option("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas")
+      ->capture_default_str();
+  static const std::map<std::string, MrfParams::Model> kModels{{"irls", MrfParams::Model::kSecondOrderIrls},
+                                                                  {"tgv", MrfParams::Model::kAnisotropicTgv}};
+  app.add_option("--model", p.model,
+                 "energy model: irls (second differences, IRLS + PCG) or tgv (anisotropic TGV, primal-dual)")
+      ->transform(CLI::CheckedTransformer(kModels, CLI::ignore_case));
+  app.add_option("--tgv-alpha1", p.tgv_alpha1, "TGV: weight of |S (grad u - w)|")->capture_default_str();
+  app.add_option("--tgv-alpha0", p.tgv_alpha0, "TGV: weight of |grad w| (slope field)")->capture_default_str();
+  app.add_option("--tgv-huber", p.tgv_huber, "TGV: Huber width of both norms, in noise sigmas")->capture_default_str();
+  app.add_option("--tgv-data-weight", p.tgv_data_weight, "TGV: data weight per measurement")->capture_default_str();
+  app.add_option("--tgv-data-exponent", p.tgv_data_scale_exponent,
+                 "TGV: exponent of the scale in the data weight")
+      ->capture_default_str();
+  app.add_option("--tgv-beta", p.tgv_tensor_beta, "TGV: tensor across-edge weight exp(-beta |grad I|^gamma)")
+      ->capture_default_str();
+  app.add_option("--tgv-gamma", p.tgv_tensor_gamma, "TGV: tensor exponent gamma")->capture_default_str();
+  app.add_option("--tgv-min", p.tgv_tensor_min, "TGV: lower bound of the across-edge weight")->capture_default_str();
+  app.add_option("--tgv-warm-start", p.tgv_warm_start_iterations,
+                 "TGV: IRLS CG iterations of the second-order model before the primal-dual solver")
+      ->capture_default_str();
+  app.add_option("--tgv-check-every", p.tgv_iterations_per_check, "TGV: primal-dual iterations per energy check")
+      ->capture_default_str();
+  app.add_option("--tgv-step-ratio", p.tgv_step_ratio, "TGV: primal/dual step-size ratio (convergence speed; the minimiser does not depend on it)")
       ->capture_default_str();
   app.add_option("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting")
       ->capture_default_str();
@@ -193,7 +217,7 @@ int main(int argc, char** argv) {
   // every --option overrides its field.
   MrfParams ev_params = mantis_fusion::middlebury_mrf_params();
   double ev_seconds = std::numeric_limits<double>::infinity();
-  long ev_iterations = 1000;  // default budget: reproducible on any machine
+  long ev_iterations = mantis_fusion::middlebury_mrf_iterations();  // default budget: reproducible on any machine
   std::string dir;
   bool json = false;
   bool baselines_only = false;

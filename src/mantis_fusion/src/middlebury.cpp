@@ -31,8 +31,12 @@ MrfParams middlebury_mrf_params() {
   p.first_order_weight = 20.0;
   p.first_order_huber = 0.0125;
   p.first_order_scale_exponent = 0.0;
+  p.model = MrfParams::Model::kAnisotropicTgv;  // its tgv_* defaults are the values tuned here
+  p.tgv_warm_start_iterations = 1000;
   return p;
 }
+
+long middlebury_mrf_iterations() { return 1100; }
 
 double rmse(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.channels() != 1 || b.channels() != 1) {

@@ -52,6 +52,31 @@ void MrfParams::validate() const {
   if (!(min_edge_weight > 0.0 && min_edge_weight <= 1.0)) {
     throw std::invalid_argument("MrfParams.min_edge_weight must be in (0, 1], got " + std::to_string(min_edge_weight));
   }
+  positive(tgv_alpha1, "tgv_alpha1");
+  positive(tgv_alpha0, "tgv_alpha0");
+  positive(tgv_huber, "tgv_huber");
+  positive(tgv_step_ratio, "tgv_step_ratio");
+  positive(tgv_data_weight, "tgv_data_weight");
+  if (!(tgv_data_scale_exponent >= -4.0 && tgv_data_scale_exponent <= 4.0)) {
+    throw std::invalid_argument("MrfParams.tgv_data_scale_exponent must be in [-4, 4], got " +
+                                std::to_string(tgv_data_scale_exponent));
+  }
+  if (!(std::isfinite(tgv_tensor_beta) && tgv_tensor_beta >= 0.0)) {
+    throw std::invalid_argument("MrfParams.tgv_tensor_beta must be >= 0, got " + std::to_string(tgv_tensor_beta));
+  }
+  positive(tgv_tensor_gamma, "tgv_tensor_gamma");
+  if (!(tgv_tensor_min > 0.0 && tgv_tensor_min <= 1.0)) {
+    throw std::invalid_argument("MrfParams.tgv_tensor_min must be in (0, 1], got " + std::to_string(tgv_tensor_min));
+  }
+  if (model != Model::kSecondOrderIrls && model != Model::kAnisotropicTgv) {
+    throw std::invalid_argument("MrfParams.model is not a known MrfParams::Model");
+  }
+  if (tgv_warm_start_iterations < 0) {
+    throw std::invalid_argument("MrfParams.tgv_warm_start_iterations must be >= 0");
+  }
+  if (tgv_iterations_per_check < 1) {
+    throw std::invalid_argument("MrfParams.tgv_iterations_per_check must be >= 1");
+  }
   if (cg_iterations_per_reweight < 1) {
     throw std::invalid_argument("MrfParams.cg_iterations_per_reweight must be >= 1");
   }
@@ -177,6 +202,334 @@ struct MrfSolver::Impl {
   long outer_total = 0;
   double seconds_total = 0.0;
   std::vector<MrfTrace> traces;
+  cv::Mat guide_filtered;       // full-scale guide after the edge-preserving filter (CV_32FC(ch))
+
+  /// State of the kAnisotropicTgv model's primal-dual solver (full scale only), in input depth units
+  /// (the dimensionless weights of mrf.hpp converted: alpha / sigma, eps * sigma, lambda / sigma^2).
+  struct Tgv {
+    std::vector<float> v1, v2;            // slope field w
+    std::vector<float> ub, vb1, vb2;      // over-relaxed primal iterates
+    std::vector<float> p1, p2;            // dual of S (grad u - w)
+    std::vector<float> q1, q2, q3, q4;    // dual of grad w: (d/dx w1, d/dy w1, d/dx w2, d/dy w2)
+    std::vector<float> s1, s2;            // S p
+    std::vector<float> a, b, c;           // S = [a b; b c] per pixel
+    std::vector<float> tau_u, tau_v1, tau_v2, sig_p1, sig_p2;  // diagonal preconditioners
+    std::vector<float> den_p1, den_p2;    // 1 / (1 + sig_p eps / alpha_1): Huber shrinkage of the dual
+    std::vector<float> lam;               // per measurement: data weight (0 = none)
+    std::vector<float> block_a;           // per measurement: sum of tau_u over the block / k^4
+    float alpha1 = 1.0f, alpha0 = 1.0f, eps = 1.0f, delta = 1.0f;
+    float sq = 0.5f;                      // dual step of grad w: 1 / (2 theta) (two entries per row of the operator)
+  } tgv;
+  bool use_tgv = false;
+
+  /// Builds the anisotropic tensor, the preconditioners and the data weights of the TGV model.
+  void tgv_build() {
+    const Level& lv = levels[0];
+    const int w = lv.w, h = lv.h, ch = guide_filtered.channels();
+    const size_t n = static_cast<size_t>(w) * h;
+    Tgv& t = tgv;
+    t.a.assign(n, 1.0f);
+    t.b.assign(n, 0.0f);
+    t.c.assign(n, 1.0f);
+    // Di Zenzo colour structure tensor of forward differences (located like the forward differences of u).
+    cv::Mat jxx(h, w, CV_32F, cv::Scalar(0)), jxy(h, w, CV_32F, cv::Scalar(0)), jyy(h, w, CV_32F, cv::Scalar(0));
+    const float inv255 = 1.0f / 255.0f;
+    for (int y = 0; y < h; ++y) {
+      const float* r = guide_filtered.ptr<float>(y);
+      const float* rd = guide_filtered.ptr<float>(std::min(y + 1, h - 1));
+      for (int x = 0; x < w; ++x) {
+        const int xr = std::min(x + 1, w - 1);
+        float sxx = 0.0f, sxy = 0.0f, syy = 0.0f;
+        for (int k = 0; k < ch; ++k) {
+          const float gx = (r[xr * ch + k] - r[x * ch + k]) * inv255;
+          const float gy = (rd[x * ch + k] - r[x * ch + k]) * inv255;
+          sxx += gx * gx;
+          sxy += gx * gy;
+          syy += gy * gy;
+        }
+        jxx.at<float>(y, x) = sxx;
+        jxy.at<float>(y, x) = sxy;
+        jyy.at<float>(y, x) = syy;
+      }
+    }
+    const float beta = static_cast<float>(params.tgv_tensor_beta), gamma = static_cast<float>(params.tgv_tensor_gamma);
+    const float smin = static_cast<float>(params.tgv_tensor_min);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        const float xx = jxx.at<float>(y, x), xy = jxy.at<float>(y, x), yy = jyy.at<float>(y, x);
+        const float disc = std::sqrt((xx - yy) * (xx - yy) + 4.0f * xy * xy);
+        const float lmax = 0.5f * (xx + yy + disc);
+        if (!(lmax > 0.0f)) continue;
+        const float mag = std::sqrt(lmax);
+        const float sw = std::max(smin, std::exp(-beta * std::pow(mag, gamma)));
+        const float th = 0.5f * std::atan2(2.0f * xy, xx - yy);
+        const float nx = std::cos(th), ny = std::sin(th);
+        t.a[i] = sw * nx * nx + ny * ny;
+        t.b[i] = (sw - 1.0f) * nx * ny;
+        t.c[i] = sw * ny * ny + nx * nx;
+      }
+    }
+    // Diagonal preconditioning (Pock & Chambolle 2011, alpha = 1): tau_j = 1 / sum_i |K_ij|,
+    // sigma_i = 1 / sum_j |K_ij| (upper bounds of the sums, which keeps convergence).
+    t.tau_u.assign(n, 0.0f);
+    t.tau_v1.assign(n, 0.0f);
+    t.tau_v2.assign(n, 0.0f);
+    t.sig_p1.assign(n, 0.0f);
+    t.sig_p2.assign(n, 0.0f);
+    // Primal steps times theta, dual steps divided by it (a rescaling of the dual variables, which keeps
+    // the preconditioned operator norm <= 1): balances primal values (depth, ~sigma) against the duals (~alpha / sigma).
+    const float theta = static_cast<float>(params.tgv_step_ratio * sigma * sigma);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        const float aa = std::abs(t.a[i]), bb = std::abs(t.b[i]), cc = std::abs(t.c[i]);
+        float cu = aa + 2.0f * bb + cc;
+        if (x > 0) cu += std::abs(t.a[i - 1]) + std::abs(t.b[i - 1]);
+        if (y > 0) cu += std::abs(t.b[i - w]) + std::abs(t.c[i - w]);
+        t.tau_u[i] = theta / cu;
+        t.tau_v1[i] = theta / (aa + bb + 4.0f);
+        t.tau_v2[i] = theta / (bb + cc + 4.0f);
+        // One dual step for both components: the projection onto the alpha_1 ball is the proximal map
+        // only in a metric that is uniform over the pair.
+        t.sig_p1[i] = 1.0f / (theta * 3.0f * std::max(aa + bb, bb + cc));
+        t.sig_p2[i] = t.sig_p1[i];
+      }
+    }
+    const int k = lv.k;
+    const double sg = sigma;
+    t.alpha1 = static_cast<float>(params.tgv_alpha1 / sg);
+    t.alpha0 = static_cast<float>(params.tgv_alpha0 / sg);
+    t.eps = static_cast<float>(params.tgv_huber * sg);
+    t.delta = static_cast<float>(params.data_huber * sg);
+    t.den_p1.resize(n);
+    t.den_p2.resize(n);
+    t.sq = static_cast<float>(0.5 / theta);
+    for (size_t i = 0; i < n; ++i) {
+      t.den_p1[i] = 1.0f / (1.0f + t.sig_p1[i] * t.eps / t.alpha1);
+      t.den_p2[i] = 1.0f / (1.0f + t.sig_p2[i] * t.eps / t.alpha1);
+    }
+    const double lam = params.tgv_data_weight * std::pow(static_cast<double>(k), params.tgv_data_scale_exponent) /
+                       (sg * sg);
+    t.lam.assign(static_cast<size_t>(wd) * hd, 0.0f);
+    t.block_a.assign(static_cast<size_t>(wd) * hd, 0.0f);
+    const double k4 = static_cast<double>(k) * k * k * k;
+    for (int j = 0; j < hd; ++j) {
+      for (int i = 0; i < wd; ++i) {
+        const size_t m = static_cast<size_t>(j) * wd + i;
+        t.lam[m] = static_cast<float>(lam * conf[m]);
+        double sum = 0.0;
+        for (int dy = 0; dy < k; ++dy) {
+          for (int dx = 0; dx < k; ++dx) sum += t.tau_u[static_cast<size_t>(j * k + dy) * w + i * k + dx];
+        }
+        t.block_a[m] = static_cast<float>(sum / k4);
+      }
+    }
+  }
+
+  /// Starts the primal-dual iteration at u = levels[0].x, w = grad u, zero duals.
+  void tgv_start() {
+    Level& lv = levels[0];
+    const int w = lv.w, h = lv.h;
+    const size_t n = static_cast<size_t>(w) * h;
+    Tgv& t = tgv;
+    const float* u = lv.x.data();
+    t.v1.assign(n, 0.0f);
+    t.v2.assign(n, 0.0f);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        if (x + 1 < w) t.v1[i] = u[i + 1] - u[i];
+        if (y + 1 < h) t.v2[i] = u[i + w] - u[i];
+      }
+    }
+    t.ub = lv.x;
+    t.vb1 = t.v1;
+    t.vb2 = t.v2;
+    for (auto* v : {&t.p1, &t.p2, &t.q1, &t.q2, &t.q3, &t.q4, &t.s1, &t.s2}) v->assign(n, 0.0f);
+  }
+
+  /// One preconditioned primal-dual iteration (dual ascent at the over-relaxed point, primal descent
+  /// with the exact proximal map of the block-mean data term, over-relaxation). Loops are split into
+  /// interior and border parts so that the interior is branch-free.
+  void tgv_iterate() {
+    Level& lv = levels[0];
+    const int w = lv.w, h = lv.h, k = lv.k;
+    Tgv& t = tgv;
+    const float a1 = t.alpha1, a0 = t.alpha0;
+    const float sq = t.sq;
+    const float sq_den = 1.0f / (1.0f + sq * t.eps / a0);
+    // Dual step.
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int y = 0; y < h; ++y) {
+      const size_t o = static_cast<size_t>(y) * w;
+      const bool down = y + 1 < h;
+      const float* ub = t.ub.data() + o;
+      const float* ubd = down ? ub + w : ub;  // last row: forward difference zero
+      const float* vb1 = t.vb1.data() + o;
+      const float* vb2 = t.vb2.data() + o;
+      const float* vb1d = down ? vb1 + w : vb1;
+      const float* vb2d = down ? vb2 + w : vb2;
+      const float* A = t.a.data() + o;
+      const float* B = t.b.data() + o;
+      const float* C = t.c.data() + o;
+      const float* sp1 = t.sig_p1.data() + o;
+      const float* sp2 = t.sig_p2.data() + o;
+      const float* dn1 = t.den_p1.data() + o;
+      const float* dn2 = t.den_p2.data() + o;
+      float* P1 = t.p1.data() + o;
+      float* P2 = t.p2.data() + o;
+      float* S1 = t.s1.data() + o;
+      float* S2 = t.s2.data() + o;
+      float* Q1 = t.q1.data() + o;
+      float* Q2 = t.q2.data() + o;
+      float* Q3 = t.q3.data() + o;
+      float* Q4 = t.q4.data() + o;
+      auto pixel = [&](int x, int xr) {  // xr = x + 1, or x at the last column (forward difference zero)
+        const float gx = ub[xr] - ub[x];
+        const float gy = ubd[x] - ub[x];
+        const float d1 = gx - vb1[x], d2 = gy - vb2[x];
+        const float ka = A[x] * d1 + B[x] * d2, kb = B[x] * d1 + C[x] * d2;
+        float p1 = (P1[x] + sp1[x] * ka) * dn1[x];
+        float p2 = (P2[x] + sp2[x] * kb) * dn2[x];
+        const float fp = a1 / std::max(std::sqrt(p1 * p1 + p2 * p2), a1);
+        p1 *= fp;
+        p2 *= fp;
+        P1[x] = p1;
+        P2[x] = p2;
+        S1[x] = A[x] * p1 + B[x] * p2;
+        S2[x] = B[x] * p1 + C[x] * p2;
+        float g1 = (Q1[x] + sq * (vb1[xr] - vb1[x])) * sq_den;
+        float g2 = (Q2[x] + sq * (vb1d[x] - vb1[x])) * sq_den;
+        float g3 = (Q3[x] + sq * (vb2[xr] - vb2[x])) * sq_den;
+        float g4 = (Q4[x] + sq * (vb2d[x] - vb2[x])) * sq_den;
+        const float fq = a0 / std::max(std::sqrt(g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4), a0);
+        Q1[x] = g1 * fq;
+        Q2[x] = g2 * fq;
+        Q3[x] = g3 * fq;
+        Q4[x] = g4 * fq;
+      };
+      for (int x = 0; x + 1 < w; ++x) pixel(x, x + 1);
+      pixel(w - 1, w - 1);
+    }
+    // Primal step, one block row of measurements at a time (the data prox needs block sums).
+    float* u = lv.x.data();
+    const double inv_k2 = 1.0 / (static_cast<double>(k) * k);
+    const std::vector<float> zero_row(static_cast<size_t>(w), 0.0f);
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (int jr = 0; jr < hd; ++jr) {
+      std::vector<double> bsum(static_cast<size_t>(wd), 0.0);
+      for (int y = jr * k; y < (jr + 1) * k; ++y) {
+        const size_t o = static_cast<size_t>(y) * w;
+        const bool down = y + 1 < h, up = y > 0;
+        // Adjoint of the forward differences: the last column's x- and last row's y-difference are zero.
+        const float* S1 = t.s1.data() + o;
+        const float* S2 = t.s2.data() + o;
+        const float* S2u = up ? S2 - w : zero_row.data();
+        const float* Q1 = t.q1.data() + o;
+        const float* Q2 = t.q2.data() + o;
+        const float* Q3 = t.q3.data() + o;
+        const float* Q4 = t.q4.data() + o;
+        const float* Q2u = up ? Q2 - w : zero_row.data();
+        const float* Q4u = up ? Q4 - w : zero_row.data();
+        const float* P1 = t.p1.data() + o;
+        const float* P2 = t.p2.data() + o;
+        const float* A = t.a.data() + o;
+        const float* B = t.b.data() + o;
+        const float* C = t.c.data() + o;
+        const float* tu = t.tau_u.data() + o;
+        const float* tv1 = t.tau_v1.data() + o;
+        const float* tv2 = t.tau_v2.data() + o;
+        float* U = u + o;
+        float* UB = t.ub.data() + o;
+        float* V1 = t.v1.data() + o;
+        float* V2 = t.v2.data() + o;
+        float* VB1 = t.vb1.data() + o;
+        float* VB2 = t.vb2.data() + o;
+        const float ydown = down ? 1.0f : 0.0f;  // mask of this row's own y-difference terms
+        auto pixel = [&](int x, float s1l, float q1l, float q3l, float xright) {
+          const float ds = xright * S1[x] - s1l + ydown * S2[x] - S2u[x];
+          const float dq1 = xright * Q1[x] - q1l + ydown * Q2[x] - Q2u[x];
+          const float dq2 = xright * Q3[x] - q3l + ydown * Q4[x] - Q4u[x];
+          UB[x] = U[x] + tu[x] * ds;  // temporary: the gradient step, before the data prox
+          const float v1n = V1[x] + tv1[x] * (A[x] * P1[x] + B[x] * P2[x] + dq1);
+          const float v2n = V2[x] + tv2[x] * (B[x] * P1[x] + C[x] * P2[x] + dq2);
+          VB1[x] = 2.0f * v1n - V1[x];
+          VB2[x] = 2.0f * v2n - V2[x];
+          V1[x] = v1n;
+          V2[x] = v2n;
+        };
+        pixel(0, 0.0f, 0.0f, 0.0f, w > 1 ? 1.0f : 0.0f);
+        for (int x = 1; x + 1 < w; ++x) pixel(x, S1[x - 1], Q1[x - 1], Q3[x - 1], 1.0f);
+        if (w > 1) pixel(w - 1, S1[w - 2], Q1[w - 2], Q3[w - 2], 0.0f);
+        for (int jc = 0; jc < wd; ++jc) {
+          float acc = 0.0f;
+          for (int dx = 0; dx < k; ++dx) acc += UB[jc * k + dx];
+          bsum[static_cast<size_t>(jc)] += acc;
+        }
+      }
+      // Exact prox of lambda H_delta(mean_B u - z) in the metric diag(1/tau): u_i -= tau_i g / k^2 with
+      // g = lambda H'(m' - z) and m' = m - A g, A = sum_B tau / k^4.
+      std::vector<float> gk(static_cast<size_t>(wd), 0.0f);
+      for (int jc = 0; jc < wd; ++jc) {
+        const size_t m = static_cast<size_t>(jr) * wd + jc;
+        const float lam = t.lam[m];
+        if (lam <= 0.0f) continue;
+        const double r = bsum[static_cast<size_t>(jc)] * inv_k2 - zdat[m];
+        const double al = static_cast<double>(t.block_a[m]) * lam;
+        const double rn = r / (1.0 + al);
+        const double g = std::abs(rn) <= t.delta ? lam * rn : lam * (r > 0.0 ? t.delta : -t.delta);
+        gk[static_cast<size_t>(jc)] = static_cast<float>(g * inv_k2);
+      }
+      for (int y = jr * k; y < (jr + 1) * k; ++y) {
+        const size_t o = static_cast<size_t>(y) * w;
+        float* U = u + o;
+        float* UB = t.ub.data() + o;
+        const float* tu = t.tau_u.data() + o;
+        for (int jc = 0; jc < wd; ++jc) {
+          const float g = gk[static_cast<size_t>(jc)];
+          for (int x = jc * k; x < (jc + 1) * k; ++x) {
+            const float un = UB[x] - tu[x] * g;
+            UB[x] = 2.0f * un - U[x];
+            U[x] = un;
+          }
+        }
+      }
+    }
+  }
+
+  /// TGV energy of (u, current slope field), in the dimensionless units of mrf.hpp.
+  double tgv_energy(const float* u) const {
+    const Level& lv = levels[0];
+    const int w = lv.w, h = lv.h;
+    const Tgv& t = tgv;
+    const double eps = t.eps;
+    auto hub = [eps](double r) { return r <= eps ? 0.5 * r * r / eps : r - 0.5 * eps; };
+    double e = 0.0;
+#pragma omp parallel for num_threads(nthreads) schedule(static) reduction(+ : e)
+    for (int y = 0; y < h; ++y) {
+      const size_t o = static_cast<size_t>(y) * w;
+      double acc = 0.0;
+      for (int x = 0; x < w; ++x) {
+        const size_t i = o + x;
+        const bool right = x + 1 < w, down = y + 1 < h;
+        const double gx = right ? u[i + 1] - u[i] : 0.0, gy = down ? u[i + w] - u[i] : 0.0;
+        const double d1 = gx - t.v1[i], d2 = gy - t.v2[i];
+        const double ka = t.a[i] * d1 + t.b[i] * d2, kb = t.b[i] * d1 + t.c[i] * d2;
+        acc += t.alpha1 * hub(std::sqrt(ka * ka + kb * kb));
+        const double g1 = right ? t.v1[i + 1] - t.v1[i] : 0.0, g2 = down ? t.v1[i + w] - t.v1[i] : 0.0;
+        const double g3 = right ? t.v2[i + 1] - t.v2[i] : 0.0, g4 = down ? t.v2[i + w] - t.v2[i] : 0.0;
+        acc += t.alpha0 * hub(std::sqrt(g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4));
+      }
+      e += acc;
+    }
+    std::vector<float> m(static_cast<size_t>(wd) * hd);
+    block_means(lv, u, m.data());
+    for (size_t j = 0; j < m.size(); ++j) {
+      if (t.lam[j] > 0.0f) e += t.lam[j] * huber(static_cast<double>(m[j]) - zdat[j], t.delta);
+    }
+    return e;
+  }
 
   // Budget bookkeeping for the current call.
   Clock::time_point call_start;
@@ -218,6 +571,7 @@ struct MrfSolver::Impl {
         cv::bilateralFilter(g, blurred, -1, 2.0 * params.edge_sigma, params.guide_blur_sigma);
         g = blurred;
       }
+      if (l == 0) guide_filtered = g;
       const size_t n = static_cast<size_t>(lv.w) * lv.h;
       lv.eh.assign(n, 0.0f);
       lv.ev.assign(n, 0.0f);
@@ -563,6 +917,35 @@ struct MrfSolver::Impl {
     traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
   }
 
+  /// One IRLS outer iteration of the second-order model at full scale (reweighting, then up to n CG
+  /// iterations); sets `converged` when the energy stops decreasing.
+  void irls_step(int n, std::vector<float>& scratch) {
+    Level& lv = levels[0];
+    lv.x_prev = lv.x;
+    reweight(lv);
+    const int done = conjugate_gradient(lv, n, true);
+    if (done == 0 && !out_of_budget()) {  // residual vanished: the quadratic is solved exactly
+      converged = true;
+      return;
+    }
+    cg_total += done;
+    ++outer_total;
+    const double e = level_energy(lv, lv.x.data(), scratch);
+    if (e > energy_now) {
+      // Only floating-point rounding can raise the energy of an MM step: keep the better iterate.
+      lv.x.swap(lv.x_prev);
+      converged = true;
+    } else {
+      const double decrease = energy_now - e;
+      energy_now = e;
+      // A step cut short by the budget is not evidence of convergence.
+      if (done == n && decrease <= params.convergence_tolerance * std::max(std::abs(e), 1e-300)) {
+        converged = true;
+      }
+    }
+    traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
+  }
+
   MrfStatus run(const MrfBudget& budget, bool restart) {
     call_start = Clock::now();
     call_seconds_limit = budget.max_seconds;
@@ -573,9 +956,48 @@ struct MrfSolver::Impl {
       outer_total = 0;
       if (restart) seconds_before_call = seconds_total = 0.0;
       initialise();
+      tgv.v1.clear();
     }
     Level& lv = levels[0];
     std::vector<float> scratch;
+    if (use_tgv) {
+      const long warm = params.tgv_warm_start_iterations;
+      while (!out_of_budget()) {
+        if (tgv.v1.empty()) {
+          // Warm start: IRLS iterations of the second-order model, then the primal-dual solver.
+          if (cg_total < warm && !converged) {
+            irls_step(static_cast<int>(std::min<long>(params.cg_iterations_per_reweight, warm - cg_total)), scratch);
+            continue;
+          }
+          converged = false;
+          if (cg_total == 0) traces.clear();  // no IRLS step: the trace starts with the TGV energy
+          tgv_start();
+          energy_now = tgv_energy(lv.x.data());
+          traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
+        }
+        if (converged) break;
+        int done = 0;
+        for (; done < params.tgv_iterations_per_check && !out_of_budget(); ++done) {
+          tgv_iterate();
+          --call_cg_left;
+        }
+        cg_total += done;
+        ++outer_total;
+        const double e = tgv_energy(lv.x.data());
+        // The primal-dual energy is not monotone per step: converged when an outer step changes it by
+        // less than the tolerance, either way.
+        if (done == params.tgv_iterations_per_check &&
+            std::abs(energy_now - e) <= params.convergence_tolerance * std::max(std::abs(e), 1e-300)) {
+          converged = true;
+        }
+        energy_now = e;
+        traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
+      }
+      seconds_total = elapsed_total();
+      return status();
+    }
+    // The pipeline's default path: the IRLS loop written out here (as before the TGV model existed), so
+    // its code and timing stay as they were.
     while (!converged && !out_of_budget()) {
       lv.x_prev = lv.x;
       reweight(lv);
@@ -674,6 +1096,8 @@ MrfSolver::MrfSolver(const cv::Mat& depth, const cv::Mat& guide, int scale, cons
   s.delta_1 = static_cast<float>(params.first_order_huber * s.sigma);
   s.first_order = params.first_order_weight > 0.0;
   s.build_levels(guide);
+  s.use_tgv = params.model == MrfParams::Model::kAnisotropicTgv;
+  if (s.use_tgv) s.tgv_build();
 }
 
 MrfSolver::~MrfSolver() = default;
@@ -695,6 +1119,10 @@ double MrfSolver::energy(const cv::Mat& depth) const {
     throw std::invalid_argument("MrfSolver::energy: depth must be CV_32FC1 of the guide's size");
   }
   cv::Mat c = depth.isContinuous() ? depth : depth.clone();
+  if (impl_->use_tgv) {
+    if (impl_->tgv.v1.empty()) throw std::logic_error("MrfSolver::energy: the TGV model needs solve() first");
+    return impl_->tgv_energy(c.ptr<float>());
+  }
   std::vector<float> scratch;
   return impl_->level_energy(lv, c.ptr<float>(), scratch);
 }

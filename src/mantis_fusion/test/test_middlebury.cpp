@@ -7,6 +7,16 @@
 
 namespace mf = mantis_fusion;
 
+namespace {
+// Bounds of the shared-data guards below, a little above what the tuned set measured (384x384 crops,
+// one thread: ratios to the guided filter dolls/laundry/reindeer x2 0.800/0.868/0.508, x16
+// 0.750/0.621/0.834, geometric mean 0.718; TGV over IRLS-only at x2 on 256x256 crops: 0.823).
+constexpr double kX2Bound = 0.90;
+constexpr double kX16Bound = 0.87;
+constexpr double kGeomeanBound = 0.75;
+constexpr double kTgvOverIrlsBound = 0.88;
+}  // namespace
+
 TEST(Middlebury, CropOfDollsX4MrfBeatsBicubicAndBilinear) {
   const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
   if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
@@ -25,27 +35,45 @@ TEST(Middlebury, CropOfDollsX4MrfBeatsBicubicAndBilinear) {
 }
 
 TEST(Middlebury, TunedMrfBeatsGuidedFilterOnCropsOfEveryScene) {
-  // Regression guard of the tuned parameter set (middlebury_mrf_params): centred 384x384 crops of the
-  // three scenes at factor 16, with the CLI's default budget of 1000 CG iterations (measured: ratios
-  // 0.77, 0.62, 0.84, geomean 0.74; MrfParams{} gave 0.94, 0.81, 0.95 at 600 iterations). The full-image figure is the
-  // CLI's (mantis fusion eval-middlebury DIR).
+  // Regression guard of the tuned parameter set (middlebury_mrf_params: IRLS warm start, then the
+  // anisotropic TGV primal-dual solver) with its default budget (middlebury_mrf_iterations): centred
+  // 384x384 crops of the three scenes at factors 2 (where the TGV stage does most of the work) and 16.
+  // Measured ratios to the guided filter are printed; the bounds sit a little above them. The
+  // full-image figure is the CLI's (mantis fusion eval-middlebury DIR).
   const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
   if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
   mf::MiddleburyOptions opt;
-  opt.factors = {16};
+  opt.factors = {2, 16};
   opt.crop = 384;
-  opt.mrf_budget = mf::MrfBudget::iterations(1000);
+  opt.mrf.threads = 1;
   const auto report = mf::evaluate_middlebury(dir, opt);
-  ASSERT_EQ(report.cases.size(), 3u);
+  ASSERT_EQ(report.cases.size(), 6u);
   for (const auto& c : report.cases) {
     const double ratio = c.rmse.at("mrf") / c.rmse.at("guided");
     std::printf("%s crop: mrf %.3f guided %.3f ratio %.3f\n", mf::MiddleburyReport::key(c).c_str(), c.rmse.at("mrf"),
                 c.rmse.at("guided"), ratio);
-    EXPECT_LT(ratio, 0.9) << mf::MiddleburyReport::key(c);
+    EXPECT_LT(ratio, c.factor == 2 ? kX2Bound : kX16Bound) << mf::MiddleburyReport::key(c);
   }
   const double g = report.geomean_rmse.at("mrf") / report.geomean_rmse.at("guided");
   std::printf("geomean ratio to guided %.3f\n", g);
-  EXPECT_LT(g, 0.8);
+  EXPECT_LT(g, kGeomeanBound);
+}
+
+TEST(Middlebury, TgvStageImprovesOnTheIrlsStageAtFactor2) {
+  // The TGV stage of the tuned set against the same set with the second-order IRLS model only
+  // (same budget), on centred crops at factor 2.
+  const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
+  if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
+  mf::MiddleburyOptions opt;
+  opt.factors = {2};
+  opt.crop = 256;
+  opt.mrf.threads = 1;
+  const auto tgv = mf::evaluate_middlebury(dir, opt);
+  opt.mrf.model = mf::MrfParams::Model::kSecondOrderIrls;
+  const auto irls = mf::evaluate_middlebury(dir, opt);
+  const double g_tgv = tgv.geomean_rmse.at("mrf"), g_irls = irls.geomean_rmse.at("mrf");
+  std::printf("x2 crops geomean RMSE: TGV set %.3f, IRLS only %.3f\n", g_tgv, g_irls);
+  EXPECT_LT(g_tgv, kTgvOverIrlsBound * g_irls);
 }
 
 TEST(Middlebury, FullImageBaselinesReproduceReferenceFiguresOnDolls) {

@@ -218,3 +218,129 @@ TEST(Mrf, InvalidInputsThrowNamingTheInput) {
     EXPECT_NE(std::string(e.what()).find("smoothness_weight"), std::string::npos);
   }
 }
+
+namespace {
+
+/// A slanted plane (slope 0.02 m per pixel in x, 0.01 in y) and, beyond a diagonal colour edge
+/// x + y > c, the same slope raised by 0.5 m towards the camera: a depth step along an oblique colour edge.
+Scene make_slanted_step_scene(int w, int h, int c) {
+  Scene s;
+  s.depth.create(h, w, CV_32FC1);
+  s.guide.create(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const bool near = x + y > c;
+      s.depth.at<float>(y, x) = 3.0f + 0.02f * x + 0.01f * y - (near ? 0.5f : 0.0f);
+      s.guide.at<cv::Vec3b>(y, x) = near ? cv::Vec3b(40, 60, 200) : cv::Vec3b(180, 170, 60);
+    }
+  }
+  return s;
+}
+
+mf::MrfParams tgv_test_params() {
+  mf::MrfParams p = mf::MrfParams{};
+  p.model = mf::MrfParams::Model::kAnisotropicTgv;
+  p.threads = 1;
+  return p;
+}
+
+}  // namespace
+
+TEST(MrfTgv, SlantedPlaneWithAStepAlongAnObliqueColourEdge) {
+  // TGV: constant slope fields are free, so the slanted plane comes back without staircasing (the
+  // first differences stay at the true slope), and the anisotropic tensor keeps the 0.5 m step on the
+  // oblique colour edge sharp while smoothing along it.
+  const Scene s = make_slanted_step_scene(160, 128, 150);
+  const int k = 8;
+  const cv::Mat low = observe(s.depth, k, 0.01, 11);
+  mf::MrfSolver solver(low, s.guide, k, tgv_test_params());
+  solver.solve(mf::MrfBudget::iterations(3000));
+  const cv::Mat out = solver.depth();
+  cv::Mat bilinear;
+  cv::resize(low, bilinear, s.guide.size(), 0, 0, cv::INTER_LINEAR);
+  // Far side of the plane, away from the edge and the border.
+  const cv::Rect far(8, 8, 48, 40);
+  const double e_plane = rmse_in(out, s.depth, far);
+  // Staircasing test: horizontal first differences over the interior region stay at the true slope 0.02.
+  double max_dev = 0.0, sum = 0.0;
+  int n = 0;
+  for (int y = far.y; y < far.y + far.height; ++y) {
+    for (int x = far.x; x + 1 < far.x + far.width; ++x) {
+      const double d = out.at<float>(y, x + 1) - out.at<float>(y, x);
+      max_dev = std::max(max_dev, std::abs(d - 0.02));
+      sum += d;
+      ++n;
+    }
+  }
+  // Band of pixels within 3 pixels of the edge (x + y = 150), away from the image border.
+  double band2 = 0.0, band2_lin = 0.0;
+  int nb = 0;
+  for (int y = 40; y < 100; ++y) {
+    for (int x = 0; x < 160; ++x) {
+      if (std::abs(x + y - 150) > 3) continue;
+      const double e = out.at<float>(y, x) - s.depth.at<float>(y, x);
+      const double el = bilinear.at<float>(y, x) - s.depth.at<float>(y, x);
+      band2 += e * e;
+      band2_lin += el * el;
+      ++nb;
+    }
+  }
+  const double e_band = std::sqrt(band2 / nb), e_band_lin = std::sqrt(band2_lin / nb);
+  std::printf("TGV slanted step: plane RMSE %.4f m, mean slope %.4f, max slope deviation %.4f, edge band RMSE %.4f m "
+              "(bilinear %.4f)\n",
+              e_plane, sum / n, max_dev, e_band, e_band_lin);
+  EXPECT_LT(e_plane, 0.01);
+  EXPECT_NEAR(sum / n, 0.02, 0.001);
+  EXPECT_LT(max_dev, 0.005) << "staircasing: first differences vary along the plane";
+  EXPECT_LT(e_band, 0.05) << "0.5 m step blurred";
+  EXPECT_LT(e_band, 0.3 * e_band_lin);
+}
+
+TEST(MrfTgv, PrimalDualEnergyConvergesAndSplitBudgetsGiveTheSameIterates) {
+  const Scene s = make_scene(96, 64, 30, 70);
+  const cv::Mat low = observe(s.depth, 4, 0.01, 12);
+  mf::MrfParams p = tgv_test_params();
+  p.convergence_tolerance = 0.0;
+  p.cg_iterations_per_reweight = 50;
+  mf::MrfSolver a(low, s.guide, 4, p);
+  a.solve(mf::MrfBudget::iterations(4000));
+  const auto& tr = a.trace();
+  ASSERT_GE(tr.size(), 40u);
+  // Converges: the energy falls far below the initialisation's and settles. Primal-dual iterates are
+  // not monotone step by step; the test is that the second half of the run stays within 1e-4 (relative)
+  // of the final energy and never below it by more than 1e-5 (float rounding): no oscillation.
+  const double e0 = tr.front().energy, e_end = tr.back().energy;
+  std::printf("TGV energy: initial %.6g, at 1/4 %.8g, at 1/2 %.8g, final %.8g\n", e0, tr[tr.size() / 4].energy,
+              tr[tr.size() / 2].energy, e_end);
+  EXPECT_LT(e_end, 0.5 * e0);
+  for (size_t i = tr.size() / 2; i < tr.size(); ++i) {
+    EXPECT_LT(std::abs(tr[i].energy - e_end), 1e-4 * e_end) << "trace entry " << i;
+    EXPECT_GT(tr[i].energy, e_end * (1.0 - 1e-5)) << "trace entry " << i;
+  }
+  EXPECT_DOUBLE_EQ(a.energy(a.depth()), a.status().energy);
+  // Anytime/resumable: the full primal-dual state is kept, so split budgets reproduce one long run.
+  mf::MrfSolver b(low, s.guide, 4, p);
+  b.solve(mf::MrfBudget::iterations(1234));
+  b.resume(mf::MrfBudget::iterations(766));
+  b.resume(mf::MrfBudget::iterations(2000));
+  EXPECT_EQ(b.status().cg_iterations, 4000);
+  EXPECT_EQ(cv::norm(a.depth(), b.depth(), cv::NORM_INF), 0.0);
+  // And the converged result is accurate away from the box outline.
+  EXPECT_LT(rmse_in(a.depth(), s.depth, cv::Rect(4, 4, 20, 56)), 0.01);
+}
+
+TEST(MrfTgv, InvalidTgvParametersThrowNamingTheField) {
+  const Scene s = make_scene(64, 64, 10, 20);
+  const cv::Mat low = observe(s.depth, 2, 0.0, 6);
+  mf::MrfParams p = tgv_test_params();
+  p.tgv_alpha0 = 0.0;
+  try {
+    mf::MrfSolver bad(low, s.guide, 2, p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tgv_alpha0"), std::string::npos) << e.what();
+  }
+  p = tgv_test_params();
+  p.tgv_tensor_min = 0.0;
+  EXPECT_THROW(mf::MrfSolver(low, s.guide, 2, p), std::invalid_argument);
+}

@@ -34,6 +34,14 @@
 /// return when it is spent or when the energy has converged; resume() continues from the last
 /// iterate. Budgets that are multiples of cg_iterations_per_reweight give exactly the iterates of
 /// one long call; other budgets end an outer iteration early (still energy-decreasing).
+///
+/// A second energy model, MrfParams::Model::kAnisotropicTgv (off by default; the pipeline keeps the
+/// model above): image-guided anisotropic total generalised variation (Ferstl et al., ICCV 2013) with
+/// an auxiliary slope field, minimised by a preconditioned primal-dual (Chambolle-Pock) solver; see
+/// MrfParams::model. Why primal-dual rather than IRLS for it: its two norms are (Huber-smoothed)
+/// total-variation terms whose majorisers get stiff where the Huber width is small, which makes
+/// IRLS + CG on the joint (u, w) system converge slowly; the primal-dual iteration handles them exactly
+/// through projections, and the block-mean data term through a closed-form proximal map.
 
 #include <functional>
 #include <limits>
@@ -84,6 +92,58 @@ struct MrfParams {
   double first_order_scale_exponent = 0.0;
   /// Huber threshold of the first-difference term, in units of noise_sigma.
   double first_order_huber = 0.5;
+  /// Energy model and solver.
+  ///  - kSecondOrderIrls (default, the pipeline's): the energy above, minimised by IRLS + Jacobi-PCG
+  ///    (majorise-minimise: the energy never increases).
+  ///  - kAnisotropicTgv: image-guided anisotropic total generalised variation of second order (after
+  ///    Ferstl et al., ICCV 2013), with an auxiliary slope field w (two components per pixel), all in
+  ///    units of the noise sigma (u' = u / sigma, z' = z / sigma):
+  ///      E(u, w) = sum_j c_j lambda_j H_dd(mean_{B_j} u' - z'_j)
+  ///              + alpha_1 sum_p H_eps(|S_p (grad u' - w)_p|) + alpha_0 sum_p H_eps(|grad w_p|)
+  ///    with forward differences, |grad w| the Frobenius norm of the 2x2 Jacobian, H_eps the Huber
+  ///    norm (|t| - eps/2 above eps, t^2 / (2 eps) below) and S_p = T_p^{1/2} = s_p n n^T + n_perp n_perp^T
+  ///    an anisotropic tensor from the guide: n the direction of the colour gradient (Di Zenzo's colour
+  ///    structure tensor on the bilateral-filtered guide, 8-bit / 255 units), s_p = max(tgv_tensor_min,
+  ///    exp(-tgv_tensor_beta |grad I|^tgv_tensor_gamma)). Smoothing is cut only across a colour edge,
+  ///    not along it. lambda_j = tgv_data_weight * scale^tgv_data_scale_exponent. The slope field makes
+  ///    planes (constant w) free, so slanted surfaces come out without staircasing, while the
+  ///    first-order coupling keeps steps at colour edges sharp.
+  ///    Minimised by the first-order primal-dual algorithm of Chambolle & Pock (2011) with Pock &
+  ///    Chambolle's diagonal preconditioning; the data term's proximal map is exact per measurement
+  ///    block. It starts from the coarse-to-fine initialisation of the IRLS model (the fields above),
+  ///    w = grad u. Primal-dual iterations count as "CG iterations" in budgets and status; the energy
+  ///    is evaluated (and a trace point recorded) every cg_iterations_per_reweight iterations. The
+  ///    energy is not monotone per iteration but converges (tested); solve/resume keep the whole
+  ///    primal-dual state, so split budgets give exactly the iterates of one long call.
+  enum class Model { kSecondOrderIrls, kAnisotropicTgv };
+  Model model = Model::kSecondOrderIrls;
+  /// alpha_1 of kAnisotropicTgv: weight of the first-order (gradient minus slope) term, per pixel.
+  double tgv_alpha1 = 2.0;
+  /// alpha_0 of kAnisotropicTgv: weight of the slope field's gradient, per pixel.
+  double tgv_alpha0 = 40.0;
+  /// Huber width eps of both TGV norms, in units of noise_sigma (per pixel).
+  double tgv_huber = 0.05;
+  /// Data weight lambda per measurement of kAnisotropicTgv (multiplied by scale^tgv_data_scale_exponent);
+  /// the data term's Huber threshold is data_huber.
+  double tgv_data_weight = 1.0;
+  double tgv_data_scale_exponent = 0.0;
+  /// Anisotropic tensor: across-edge weight exp(-beta |grad I|^gamma) (|grad I| in 8-bit/255 units),
+  /// floored at tgv_tensor_min. Ferstl et al. use gamma 0.85 with beta 9; gamma = 2 with beta = 500 is
+  /// the Gaussian law of the IRLS model's edge weights at edge_sigma = 8 (8-bit), which did better here.
+  double tgv_tensor_beta = 500.0;
+  double tgv_tensor_gamma = 2.0;
+  double tgv_tensor_min = 0.005;
+  /// kAnisotropicTgv: full-scale IRLS CG iterations of the second-order model run before the
+  /// primal-dual solver starts (0 = start it right after the coarse-to-fine initialisation). They count
+  /// in budgets and status like the primal-dual iterations; their trace points carry the second-order
+  /// energy.
+  long tgv_warm_start_iterations = 0;
+  /// kAnisotropicTgv: primal-dual iterations between two energy evaluations (trace points, convergence test).
+  int tgv_iterations_per_check = 50;
+  /// Ratio of primal to dual step sizes of the primal-dual solver (dimensionless: multiplied by
+  /// noise_sigma^2 internally); changes the speed of convergence (so the iterate after a fixed
+  /// budget), not the minimiser.
+  double tgv_step_ratio = 0.15;
   /// Conjugate-gradient iterations between two reweightings at full scale.
   int cg_iterations_per_reweight = 10;
   /// IRLS outer iterations on each coarser pyramid level (initialisation).
@@ -147,7 +207,9 @@ class MrfSolver {
 
   /// Current full-scale iterate, CV_32FC1 in input units (a copy). Empty before the first call.
   cv::Mat depth() const;
-  /// Energy of an arbitrary full-scale depth image under this problem (CV_32FC1, guide size).
+  /// Energy of an arbitrary full-scale depth image under this problem (CV_32FC1, guide size). For
+  /// kAnisotropicTgv: with the solver's current slope field w (throws std::logic_error before the
+  /// primal-dual solver has started).
   double energy(const cv::Mat& depth) const;
   /// Status of the current iterate.
   MrfStatus status() const;
