@@ -22,7 +22,8 @@ add_library(mantis_rmw SHARED
   src/gid.cpp
   src/environment.cpp
   src/security.cpp
-  src/loader.cpp)
+  src/loader.cpp
+  src/cyclonedds/config.cpp)
 add_library(mantis_rmw::mantis_rmw ALIAS mantis_rmw)
 mantis_target_defaults(mantis_rmw)
 target_include_directories(mantis_rmw PUBLIC
@@ -47,8 +48,7 @@ mantis_install_verb(mantis-security)
 # ---- Cyclone DDS plugin, loaded with dlopen ----
 add_library(mantis_rmw_cyclonedds MODULE
   src/cyclonedds/cyclonedds.cpp
-  src/cyclonedds/opaque_type.cpp
-  src/cyclonedds/config.cpp)
+  src/cyclonedds/opaque_type.cpp)
 mantis_target_defaults(mantis_rmw_cyclonedds)
 set_target_properties(mantis_rmw_cyclonedds PROPERTIES
   CXX_VISIBILITY_PRESET hidden

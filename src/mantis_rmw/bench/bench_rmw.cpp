@@ -11,7 +11,8 @@
 // as an executor does. --wake callback: both reply from inside the
 // data-available callback (on the middleware's receive thread), as ddsperf's
 // default listener mode does; the difference between the two is the cost of
-// the thread hand-offs.
+// the thread hand-offs. --spin-us N (with --wake thread) lets the woken
+// thread poll up to N microseconds, yielding, before it sleeps.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <atomic>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -39,22 +41,32 @@ using namespace mantis::rmw;
 constexpr const char* kType = "mantis_msgs::msg::dds_::BenchBlob_";
 constexpr std::size_t kStopSize = 4;  // a header-only sample tells the echo to exit
 
+// --wake thread: the thread that takes and writes sleeps here and the
+// data-available callback wakes it. With spin_us > 0 it first polls the flag
+// for up to that long (no futex sleep, so no wake-up latency when the sample
+// comes within the spin), then blocks.
 struct Waker {
   std::mutex m;
   std::condition_variable cv;
-  bool pending = false;
+  std::atomic<bool> pending{false};
+  std::chrono::microseconds spin{0};
   void notify() {
-    {
-      std::lock_guard<std::mutex> lock(m);
-      pending = true;
-    }
+    pending.store(true, std::memory_order_release);
+    { std::lock_guard<std::mutex> lock(m); }
     cv.notify_one();
   }
   // Waits for a notification; false on timeout.
   bool wait(std::chrono::milliseconds timeout) {
+    if (spin.count() > 0) {
+      const auto until = Clock::now() + spin;
+      do {
+        if (pending.exchange(false, std::memory_order_acquire)) return true;
+        std::this_thread::yield();  // let the middleware's receive thread have this core
+      } while (Clock::now() < until);
+    }
     std::unique_lock<std::mutex> lock(m);
-    const bool got = cv.wait_for(lock, timeout, [&] { return pending; });
-    pending = false;
+    const bool got = cv.wait_for(lock, timeout, [&] { return pending.load(std::memory_order_acquire); });
+    pending.store(false);
     return got;
   }
 };
@@ -176,7 +188,7 @@ int run_echo_in_callback(Reader& reader, Writer& writer) {
 }
 
 int run_echo(const std::string& rmw, std::uint32_t domain, bool localhost_only, const std::string& ping,
-             const std::string& pong, bool wake_in_callback) {
+             const std::string& pong, bool wake_in_callback, int spin_us) {
   auto participant = make_participant(rmw, domain, localhost_only);
   WriterOptions wo;
   wo.max_blocking_time = 10'000'000'000;
@@ -184,6 +196,7 @@ int run_echo(const std::string& rmw, std::uint32_t domain, bool localhost_only, 
   auto writer = participant->create_writer(pong, kType, bench_qos(), wo);
   if (wake_in_callback) return run_echo_in_callback(*reader, *writer);
   Waker waker;
+  waker.spin = std::chrono::microseconds(spin_us);
   reader->set_on_data_available([&] { waker.notify(); });
   SerializedSample s;
   auto last_activity = Clock::now();
@@ -258,14 +271,22 @@ void measure_in_callback(Writer& writer, Reader& reader, const std::vector<std::
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     if (answered >= warmup) rtts.push_back(us);
     ++answered;
-    if (sent < total) send_locked();
-    cv.notify_one();
+    if (sent < total) {
+      send_locked();
+    } else {
+      // Wake the waiting thread only at the end: waking it on every round
+      // trip would add a thread switch that ddsperf's listener mode lacks.
+      cv.notify_one();
+    }
   });
   std::unique_lock<std::mutex> lock(m);
   send_locked();
   while (answered < total && error.empty()) {
     const int before = answered;
-    if (!cv.wait_for(lock, std::chrono::seconds(5), [&] { return answered != before || !error.empty(); })) {
+    // A pong within 5 s moves `answered`: the predicate is checked again on
+    // the timeout, so progress without a notification is no timeout.
+    if (!cv.wait_for(lock, std::chrono::seconds(5),
+                     [&] { return answered >= total || answered != before || !error.empty(); }) ) {
       if (answered >= warmup) ++timeouts;
       answered = sent;
       if (sent < total) send_locked();
@@ -318,6 +339,12 @@ int main(int argc, char** argv) {
                  "as an executor) or 'callback' (replies written inside the callback, as ddsperf's listener mode)")
       ->check(CLI::IsMember({"thread", "callback"}))
       ->capture_default_str();
+  int spin_us = 0;
+  app.add_option("--spin-us", spin_us,
+                 "--wake thread only: the woken thread polls for up to this many microseconds before it "
+                 "sleeps (0: sleep at once)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   std::string ping, pong;
   auto* echo = app.add_subcommand("echo", "(internal) run as the echo peer");
   echo->add_option("--ping", ping)->required();
@@ -327,7 +354,7 @@ int main(int argc, char** argv) {
   try {
     if (*echo) {
       return run_echo(peer_rmw.empty() ? rmw_text : peer_rmw, domain, localhost_only, ping, pong,
-                      wake == "callback");
+                      wake == "callback", spin_us);
     }
     const std::vector<std::string> rmws = rmw_text.empty() ? std::vector<std::string>{} : split_commas(rmw_text);
     for (const auto& r : rmws) {
@@ -341,7 +368,8 @@ int main(int argc, char** argv) {
       std::uint32_t run = 0;
       for (const auto& r : names) {
         for (const bool secure : {false, true}) {
-          std::vector<std::string> args = {"/proc/self/exe", "--sizes", sizes_text, "--wake", wake, "--iterations",
+          std::vector<std::string> args = {"/proc/self/exe", "--sizes", sizes_text, "--wake", wake, "--spin-us",
+                                           std::to_string(spin_us), "--iterations",
                                            std::to_string(iterations), "--warmup", std::to_string(warmup),
                                            "--domain", std::to_string((domain + run++) % (kMaxDomainId - 1))};
           if (!r.empty()) {
@@ -391,7 +419,8 @@ int main(int argc, char** argv) {
       std::vector<std::string> outputs;
       for (std::size_t i = 0; i < rmws.size(); ++i) {
         std::vector<std::string> args = {"/proc/self/exe", "--rmw", rmws[i], "--sizes", sizes_text,
-                                         "--wake", wake, "--iterations", std::to_string(iterations), "--warmup",
+                                         "--wake", wake, "--spin-us", std::to_string(spin_us), "--iterations",
+                                         std::to_string(iterations), "--warmup",
                                          std::to_string(warmup), "--domain",
                                          std::to_string((domain + i) % (kMaxDomainId + 1))};
         if (!peer_rmw.empty()) {
@@ -434,9 +463,11 @@ int main(int argc, char** argv) {
     auto writer = participant->create_writer(ping, kType, bench_qos(), wo);
     auto reader = participant->create_reader(pong, kType, bench_qos());
     Waker waker;
+    waker.spin = std::chrono::microseconds(spin_us);
     reader->set_on_data_available([&] { waker.notify(); });
 
-    std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain), "--wake", wake};
+    std::vector<std::string> child_args = {"/proc/self/exe", "--domain", std::to_string(domain), "--wake", wake,
+                                           "--spin-us", std::to_string(spin_us)};
     if (!localhost_only) child_args.push_back("--network");
     const std::string echo_rmw = peer_rmw.empty() ? std::string(middleware(rmw).name()) : peer_rmw;
     child_args.push_back("--rmw");
@@ -515,9 +546,9 @@ int main(int argc, char** argv) {
 
     if (json) {
       std::printf("{\"benchmark\":\"rmw_roundtrip\",\"implementation\":\"%s\",\"peer_implementation\":\"%s\","
-                  "\"localhost_only\":%s,\"wake\":\"%s\",\"results\":[",
+                  "\"localhost_only\":%s,\"wake\":\"%s\",\"spin_us\":%d,\"results\":[",
                   std::string(middleware(rmw).name()).c_str(), echo_rmw.c_str(), localhost_only ? "true" : "false",
-                  wake.c_str());
+                  wake.c_str(), spin_us);
       for (std::size_t i = 0; i < results.size(); ++i) {
         const auto& r = results[i];
         std::printf("%s{\"size_bytes\":%zu,\"iterations\":%d,\"timeouts\":%d,\"min_us\":%.1f,\"p50_us\":%.1f,"

@@ -82,6 +82,86 @@ TEST_F(BackendTest, EightMegabyteSampleArrivesByteIdentical) {
   EXPECT_TRUE(s.data == payload);
 }
 
+// write_in_place/take_in_place carry the same bytes and metadata as
+// write/take, padding included, across participants and to a reader in the
+// writer's own participant; a failing fill publishes nothing.
+TEST_F(BackendTest, InPlaceWriteAndTakeCarryTheSameBytesAsCopyingOnes) {
+  const std::string topic = unique_topic("in_place");
+  auto remote = b_->create_reader(topic, kType, QosProfile::default_profile());
+  auto local = a_->create_reader(topic, kType, QosProfile::default_profile());
+  auto writer = a_->create_writer(topic, kType, QosProfile::default_profile());
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 2; }, 5s));
+
+  for (const std::size_t size : {std::size_t{13}, std::size_t{4096}, std::size_t{300 * 1024}}) {
+    SCOPED_TRACE(size);
+    const auto payload = make_payload(size, static_cast<std::uint8_t>(size % 251));
+    const std::int64_t stamp = 1'700'000'000'000'000'000 + static_cast<std::int64_t>(size);
+    std::size_t asked = 0;
+    ASSERT_TRUE(writer
+                    ->write_in_place(
+                        size,
+                        [&](std::uint8_t* dst) {
+                          asked = size;
+                          std::copy(payload.begin(), payload.end(), dst);
+                          return Status::success();
+                        },
+                        stamp)
+                    .ok());
+    EXPECT_EQ(asked, size);
+    for (Reader* r : {remote.get(), local.get()}) {
+      std::vector<std::uint8_t> got;
+      SampleInfo info;
+      ASSERT_TRUE(wait_until(
+          [&] {
+            return r->take_in_place([&](const std::uint8_t* data, std::size_t n, const SampleInfo& i) {
+              got.assign(data, data + n);
+              info = i;
+            });
+          },
+          10s));
+      EXPECT_EQ(got, test::as_transmitted(payload));
+      EXPECT_EQ(info.source_timestamp_ns, stamp);
+      EXPECT_EQ(info.publication_gid, writer->gid());
+      EXPECT_GT(info.reception_timestamp_ns, 0);
+    }
+  }
+  // A copying write is lent in place too, and vice versa.
+  const auto payload = make_payload(64, 9);
+  ASSERT_TRUE(writer->write(payload.data(), payload.size()).ok());
+  bool called = false;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return remote->take_in_place([&](const std::uint8_t* data, std::size_t n, const SampleInfo&) {
+          called = std::vector<std::uint8_t>(data, data + n) == payload;
+        });
+      },
+      5s));
+  EXPECT_TRUE(called);
+  ASSERT_TRUE(writer
+                  ->write_in_place(payload.size(),
+                                   [&](std::uint8_t* dst) {
+                                     std::copy(payload.begin(), payload.end(), dst);
+                                     return Status::success();
+                                   })
+                  .ok());
+  SerializedSample s;
+  ASSERT_TRUE(take_one(*remote, s));
+  EXPECT_EQ(s.data, payload);
+
+  // A fill that fails: its Status comes back and nothing is sent.
+  const Status st = writer->write_in_place(16, [](std::uint8_t*) { return Status::error("no can do"); });
+  EXPECT_FALSE(st.ok());
+  EXPECT_EQ(st.message(), "no can do");
+  EXPECT_FALSE(writer->write_in_place(3, [](std::uint8_t*) { return Status::success(); }).ok());
+  std::this_thread::sleep_for(200ms);
+  EXPECT_FALSE(remote->take_in_place([](const std::uint8_t*, std::size_t, const SampleInfo&) {
+    ADD_FAILURE() << "a sample arrived after a failed fill";
+  }));
+  // Drain the local reader (it also got the copying writes).
+  while (local->take(s)) {
+  }
+}
+
 TEST_F(BackendTest, ReliableKeepLastDeliversInWriteOrder) {
   const std::string topic = unique_topic("order");
   QosProfile qos = QosProfile::default_profile();
@@ -284,6 +364,9 @@ TEST_F(BackendTest, DataAvailableAndMatchedCallbacksFire) {
   reader->set_on_matched([&](const MatchedStatus& st) { matched_now = st.current_count; });
   auto writer = a_->create_writer(topic, kType, QosProfile::default_profile());
   ASSERT_TRUE(wait_until([&] { return matched_now.load() == 1; }, 5s));
+  // The reader may see the match before the writer does (Fast DDS): a volatile
+  // sample written before the writer has matched the reader goes to no one.
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 1; }, 5s));
   const auto p = make_payload(10, 3);
   ASSERT_TRUE(writer->write(p.data(), p.size()).ok());
   ASSERT_TRUE(wait_until([&] { return data_calls.load() >= 1; }, 5s));

@@ -165,11 +165,16 @@ bool SubscriptionBase::try_claim() { return dds_ready_.load() || has_queued(); }
 
 void SubscriptionBase::execute() {
   if (dispatch_queued()) return;
-  rmw::SerializedSample sample;
   dds_ready_.store(false);
-  if (!reader_->take(sample)) return;
-  dds_ready_.store(true);
-  dispatch_bytes(sample.data.data(), sample.data.size(), to_info(sample.info));
+  // Deserialised straight from the middleware's copy of the sample (no
+  // intermediate buffer). Several samples may wait behind one notification,
+  // so after a take the subscription stays ready until a take finds none.
+  const bool took = reader_->take_in_place(
+      [this](const std::uint8_t* data, std::size_t size, const rmw::SampleInfo& info) {
+        dds_ready_.store(true);
+        dispatch_bytes(data, size, to_info(info));
+      });
+  (void)took;
 }
 
 void SubscriptionBase::report_bad_sample(const std::string& error) {

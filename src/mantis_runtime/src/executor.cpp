@@ -1,17 +1,52 @@
 #include "mantis_runtime/executor.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "mantis_runtime/node.hpp"
 
 namespace mantis {
 
+namespace {
+constexpr std::chrono::microseconds kMaxWaitSpin{1'000'000};
+
+// MANTIS_EXECUTOR_SPIN_US: microseconds, 0..1000000; unset or empty: 0.
+std::chrono::microseconds wait_spin_from_environment() {
+  const char* v = std::getenv("MANTIS_EXECUTOR_SPIN_US");
+  if (v == nullptr || *v == '\0') return std::chrono::microseconds(0);
+  char* end = nullptr;
+  errno = 0;
+  const long long us = std::strtoll(v, &end, 10);
+  if (errno != 0 || end == v || *end != '\0' || us < 0 || us > kMaxWaitSpin.count()) {
+    throw std::invalid_argument(std::string("MANTIS_EXECUTOR_SPIN_US='") + v +
+                                "': expected an integer number of microseconds in 0.." +
+                                std::to_string(kMaxWaitSpin.count()));
+  }
+  return std::chrono::microseconds(us);
+}
+}  // namespace
+
 Executor::Executor(std::shared_ptr<Context> context)
     : context_(context ? std::move(context) : default_context()),
       waker_(std::make_shared<detail::Waker>()) {
+  waker_->set_spin(wait_spin_from_environment());
   context_->add_waker(waker_);
+}
+
+void Executor::set_wait_spin(std::chrono::microseconds spin) {
+  if (spin.count() < 0 || spin > kMaxWaitSpin) {
+    throw std::invalid_argument("Executor::set_wait_spin: " + std::to_string(spin.count()) +
+                                " us is outside 0.." + std::to_string(kMaxWaitSpin.count()));
+  }
+  waker_->set_spin(spin);
+}
+
+std::chrono::microseconds Executor::wait_spin() const {
+  return std::chrono::duration_cast<std::chrono::microseconds>(waker_->spin());
 }
 
 Executor::~Executor() {

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
+#include <string>
 #include <thread>
 
 #include "mantis_runtime/mantis.hpp"
@@ -188,4 +190,138 @@ TEST_F(Exec, SpinUntilFutureCompleteTimesOut) {
   EXPECT_EQ(exec.spin_until_future_complete(f, 30ms), mantis::FutureReturnCode::TIMEOUT);
   p.set_value(1);
   EXPECT_EQ(exec.spin_until_future_complete(f, 30ms), mantis::FutureReturnCode::SUCCESS);
+}
+
+// ---- waiting: blocking at once (spin 0) and spinning first (spin > 0) ----
+
+namespace {
+class ExecWait : public ::testing::TestWithParam<int> {
+ protected:
+  void SetUp() override {
+    ctx_ = mantis::Context::make();
+    // Intra-process off for the DDS path: the sample takes the middleware's
+    // listener -> waker route into the blocked executor.
+    node_ = std::make_shared<mantis::Node>(
+        "exec_wait", mantis::NodeOptions().context(ctx_).use_intra_process_comms(false));
+  }
+  std::chrono::microseconds spin() const { return std::chrono::microseconds(GetParam()); }
+  std::shared_ptr<mantis::Context> ctx_;
+  std::shared_ptr<mantis::Node> node_;
+};
+}  // namespace
+
+TEST_P(ExecWait, SampleArrivingWhileBlockedIsDelivered) {
+  const std::string topic = unique("wait_sample");
+  std::atomic<int> got{0};
+  std::string last;
+  auto sub = node_->create_subscription<std_msgs::msg::String>(
+      topic, mantis::QoS(10).reliable(), [&](const std_msgs::msg::String& m) {
+        last = m.data;
+        ++got;
+      });
+  auto pub = node_->create_publisher<std_msgs::msg::String>(topic, mantis::QoS(10).reliable());
+  ASSERT_TRUE(pub->wait_for_matched(1, 5s));
+  mantis::SingleThreadedExecutor exec(ctx_);
+  exec.set_wait_spin(spin());
+  EXPECT_EQ(exec.wait_spin(), spin());
+  exec.add_node(node_);
+  exec.spin_some();  // whatever the set-up left
+  for (int i = 0; i < 3; ++i) {
+    // Published by another thread once this one is (most likely) blocked in
+    // spin_once; delivered either way.
+    std::thread writer([&, i] {
+      std::this_thread::sleep_for(20ms);
+      std_msgs::msg::String m;
+      m.data = "sample " + std::to_string(i);
+      pub->publish(m);
+    });
+    const int before = got;
+    while (got == before && exec.spin_once(5s)) {
+    }
+    writer.join();
+    ASSERT_EQ(got, before + 1);
+    EXPECT_EQ(last, "sample " + std::to_string(i));
+  }
+  EXPECT_EQ(sub->received_count(), 3u);
+}
+
+TEST_P(ExecWait, CancelWakesABlockedSpin) {
+  mantis::SingleThreadedExecutor exec(ctx_);
+  exec.set_wait_spin(spin());
+  exec.add_node(node_);
+  std::atomic<bool> returned{false};
+  std::thread th([&] {
+    exec.spin();
+    returned = true;
+  });
+  ASSERT_TRUE(mantis::test::eventually([&] { return exec.is_spinning(); }));
+  std::this_thread::sleep_for(20ms);  // well past the spin: asleep on the condition variable
+  EXPECT_FALSE(returned);
+  exec.cancel();
+  th.join();
+  EXPECT_TRUE(returned);
+  EXPECT_FALSE(exec.is_spinning());
+}
+
+TEST_P(ExecWait, TimerAndSubscriptionShareOneWait) {
+  const std::string topic = unique("wait_mixed");
+  std::atomic<int> samples{0}, ticks{0};
+  auto sub = node_->create_subscription<std_msgs::msg::String>(
+      topic, mantis::QoS(10).reliable(), [&](const std_msgs::msg::String&) { ++samples; });
+  auto pub = node_->create_publisher<std_msgs::msg::String>(topic, mantis::QoS(10).reliable());
+  ASSERT_TRUE(pub->wait_for_matched(1, 5s));
+  auto timer = node_->create_wall_timer(10ms, [&] { ++ticks; });
+  mantis::SingleThreadedExecutor exec(ctx_);
+  exec.set_wait_spin(spin());
+  exec.add_node(node_);
+  std::thread th([&] { exec.spin(); });
+  for (int i = 0; i < 5; ++i) {
+    pub->publish(std_msgs::msg::String());
+    std::this_thread::sleep_for(15ms);
+  }
+  EXPECT_TRUE(mantis::test::eventually([&] { return samples == 5 && ticks >= 3; }));
+  exec.cancel();
+  th.join();
+  timer->cancel();
+  EXPECT_EQ(samples, 5);
+  EXPECT_GE(ticks, 3);
+}
+
+TEST_P(ExecWait, ShutdownWakesAMultiThreadedSpin) {
+  mantis::MultiThreadedExecutor exec(3, ctx_);
+  exec.set_wait_spin(spin());
+  exec.add_node(node_);
+  std::thread th([&] { exec.spin(); });
+  ASSERT_TRUE(mantis::test::eventually([&] { return exec.is_spinning(); }));
+  ctx_->shutdown();
+  th.join();
+  EXPECT_FALSE(exec.is_spinning());
+}
+
+INSTANTIATE_TEST_SUITE_P(Spin, ExecWait, ::testing::Values(0, 200),
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           return "spin_" + std::to_string(p.param) + "us";
+                         });
+
+TEST_F(Exec, WaitSpinIsValidatedAndReadFromTheEnvironment) {
+  mantis::SingleThreadedExecutor exec(ctx_);
+  EXPECT_EQ(exec.wait_spin(), 0us);
+  EXPECT_THROW(exec.set_wait_spin(-1us), std::invalid_argument);
+  EXPECT_THROW(exec.set_wait_spin(1'000'001us), std::invalid_argument);
+  exec.set_wait_spin(1'000'000us);
+  EXPECT_EQ(exec.wait_spin(), 1'000'000us);
+
+  ::setenv("MANTIS_EXECUTOR_SPIN_US", "75", 1);
+  EXPECT_EQ(mantis::SingleThreadedExecutor(ctx_).wait_spin(), 75us);
+  for (const char* bad : {"-3", "fast", "12us", "2000000"}) {
+    ::setenv("MANTIS_EXECUTOR_SPIN_US", bad, 1);
+    try {
+      mantis::SingleThreadedExecutor e(ctx_);
+      ADD_FAILURE() << "accepted MANTIS_EXECUTOR_SPIN_US=" << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("MANTIS_EXECUTOR_SPIN_US"), std::string::npos) << e.what();
+    }
+  }
+  ::unsetenv("MANTIS_EXECUTOR_SPIN_US");
+  EXPECT_EQ(mantis::SingleThreadedExecutor(ctx_).wait_spin(), 0us);
 }

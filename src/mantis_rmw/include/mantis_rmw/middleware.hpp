@@ -175,6 +175,16 @@ class Writer {
   /// offered_incompatible_qos and offered_deadline_missed.
   virtual void set_on_qos_event(std::function<void(const QosEvent&)> callback) = 0;
   virtual QosEventCounts qos_event_counts() const = 0;
+
+  /// Publishes one sample of `size` bytes (size >= 4) that `fill` writes
+  /// straight into the middleware's own sample buffer, which saves the copy
+  /// write() makes (a serialiser writes its output there directly).
+  /// `fill(dst)` must write all of dst[0, size), encapsulation header
+  /// included, and return ok; when it returns an error nothing is published
+  /// and that Status is returned. Padding, timestamps and errors as write().
+  /// The default fills a temporary buffer and calls write().
+  virtual Status write_in_place(std::size_t size, const std::function<Status(std::uint8_t* dst)>& fill,
+                                std::int64_t source_timestamp_ns = 0);
 };
 
 class Reader {
@@ -203,7 +213,33 @@ class Reader {
   /// requested_incompatible_qos, sample_lost and requested_deadline_missed.
   virtual void set_on_qos_event(std::function<void(const QosEvent&)> callback) = 0;
   virtual QosEventCounts qos_event_counts() const = 0;
+
+  /// As take(), but lends the oldest unread data sample to `consume` where
+  /// the middleware keeps it, instead of copying it into a SerializedSample:
+  /// `data` (size bytes, as take() would return them) is valid only during the
+  /// call, so a deserialiser reads it in place. Returns false without calling
+  /// `consume` when no sample is waiting. `consume` runs on the calling thread
+  /// with no middleware lock held; an exception from it propagates (the
+  /// sample is then consumed). The default takes into a temporary
+  /// SerializedSample.
+  virtual bool take_in_place(
+      const std::function<void(const std::uint8_t* data, std::size_t size, const SampleInfo& info)>& consume);
 };
+
+inline Status Writer::write_in_place(std::size_t size, const std::function<Status(std::uint8_t* dst)>& fill,
+                                     std::int64_t source_timestamp_ns) {
+  std::vector<std::uint8_t> buffer(size);
+  if (Status st = fill(buffer.data()); !st.ok()) return st;
+  return write(buffer.data(), buffer.size(), source_timestamp_ns);
+}
+
+inline bool Reader::take_in_place(
+    const std::function<void(const std::uint8_t* data, std::size_t size, const SampleInfo& info)>& consume) {
+  SerializedSample sample;
+  if (!take(sample)) return false;
+  consume(sample.data.data(), sample.data.size(), sample.info);
+  return true;
+}
 
 enum class EntityKind : std::uint8_t { participant, writer, reader };
 const char* to_string(EntityKind kind);

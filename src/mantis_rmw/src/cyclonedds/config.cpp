@@ -1,13 +1,13 @@
-#include "config.hpp"
+#include "mantis_rmw/cyclonedds_config.hpp"
 
 #include <cstdlib>
 #include <vector>
 
 #include "mantis_rmw/discovery.hpp"
 
-namespace mantis::rmw::cyclone {
+namespace mantis::rmw {
 
-std::string domain_config(bool localhost_only) {
+std::string cyclonedds_domain_config(bool localhost_only) {
   std::string xml = "<CycloneDDS><Domain Id=\"any\">";
   if (localhost_only) {
     xml +=
@@ -47,4 +47,4 @@ std::string domain_config(bool localhost_only) {
   return xml;
 }
 
-}  // namespace mantis::rmw::cyclone
+}  // namespace mantis::rmw

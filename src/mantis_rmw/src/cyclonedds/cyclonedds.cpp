@@ -1,7 +1,7 @@
 // Cyclone DDS 0.10 implementation of the mantis_rmw interface.
 //
 // Structure: one DomainHandle per DDS domain id in use (created with our
-// configuration, see config.hpp), a ParticipantCore per participant that
+// configuration, see mantis_rmw/cyclonedds_config.hpp), a ParticipantCore per participant that
 // owns the DDS participant and the three builtin-topic readers feeding the
 // graph, and writer/reader objects that hold a shared_ptr to their core so
 // destruction order does not matter. Every Cyclone listener receives a raw
@@ -26,7 +26,7 @@
 
 #include <dds/dds.h>
 
-#include "config.hpp"
+#include "mantis_rmw/cyclonedds_config.hpp"
 #include "mantis_rmw/detail/endpoint_events.hpp"
 #include "mantis_rmw/detail/graph_dispatcher.hpp"
 #include "mantis_rmw/middleware.hpp"
@@ -254,7 +254,7 @@ class DomainRegistry {
         return existing;
       }
     }
-    const std::string config = domain_config(localhost_only);
+    const std::string config = cyclonedds_domain_config(localhost_only);
     const dds_entity_t d = dds_create_domain(domain_id, config.c_str());
     if (d < 0) {
       throw std::runtime_error("create_participant: cannot create Cyclone DDS domain " + std::to_string(domain_id) +
@@ -327,7 +327,9 @@ class ParticipantCore {
 
   // One topic entity per endpoint, created with default QoS (QoS lives on the
   // endpoints) so topics of the same name never conflict.
-  dds_entity_t create_topic(const std::string& topic, const std::string& type, const char* what) {
+  // `sertype` receives the sertype the topic uses (valid while the topic lives).
+  dds_entity_t create_topic(const std::string& topic, const std::string& type, const char* what,
+                            const ddsi_sertype** sertype) {
     ddsi_sertype* st = create_opaque_sertype(type);
     const dds_entity_t t = dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
     if (t < 0) {
@@ -338,6 +340,7 @@ class ParticipantCore {
                                     ? " (DDS Security: the enclave's permissions do not allow using it)"
                                     : ""));
     }
+    *sertype = st;
     return t;
   }
 
@@ -468,6 +471,7 @@ class EndpointBase : protected detail::EndpointEvents {
   QosProfile qos_;
   Gid gid_;
   dds_entity_t topic_entity_ = 0;
+  const ddsi_sertype* sertype_ = nullptr;  // the topic's
   dds_entity_t entity_ = 0;
 
 };
@@ -482,7 +486,7 @@ class CycloneWriter final : public Writer, private EndpointBase {
       throw std::invalid_argument("create_writer: WriterOptions.max_blocking_time must be > 0 ns, got " +
                                   std::to_string(options.max_blocking_time));
     }
-    topic_entity_ = core_->create_topic(topic, type, "create_writer");
+    topic_entity_ = core_->create_topic(topic, type, "create_writer", &sertype_);
     QosPtr dqos = make_endpoint_qos(qos, true, options.user_data, options.max_blocking_time, false);
     ListenerPtr listener(dds_create_listener(this));
     dds_lset_publication_matched(listener.get(), &CycloneWriter::on_publication_matched);
@@ -519,6 +523,44 @@ class CycloneWriter final : public Writer, private EndpointBase {
     sample.size = size;
     const dds_return_t rc = source_timestamp_ns == 0 ? dds_write(entity_, &sample)
                                                      : dds_write_ts(entity_, &sample, source_timestamp_ns);
+    return write_status(rc);
+  }
+
+  // The serdata is allocated here and `fill` writes into its buffer, which
+  // Cyclone then sends from (and keeps for retransmits) as it is.
+  Status write_in_place(std::size_t size, const std::function<Status(std::uint8_t* dst)>& fill,
+                        std::int64_t source_timestamp_ns) override {
+    if (size < 4) {
+      return Status::error("write on '" + topic_ + "': a sample needs at least the 4-byte encapsulation header, got " +
+                           std::to_string(size) + " bytes");
+    }
+    if (size > UINT32_MAX - 4u) {
+      return Status::error("write on '" + topic_ + "': sample of " + std::to_string(size) +
+                           " bytes exceeds the 4 GiB DDSI limit");
+    }
+    if (source_timestamp_ns < 0) {
+      return Status::error("write on '" + topic_ + "': negative source timestamp " +
+                           std::to_string(source_timestamp_ns));
+    }
+    struct Unref {
+      void operator()(OpaqueSerdata* d) const { ddsi_serdata_unref(d); }
+    };
+    std::unique_ptr<OpaqueSerdata, Unref> d(make_data_serdata(sertype_, size));
+    if (!d) {
+      return Status::error("write on '" + topic_ + "': cannot allocate a sample of " + std::to_string(size) +
+                           " bytes");
+    }
+    if (Status st = fill(d->bytes.get()); !st.ok()) {
+      return st;
+    }
+    pad_to_multiple_of_4(d.get());
+    d->statusinfo = 0;
+    d->timestamp.v = source_timestamp_ns == 0 ? dds_time() : source_timestamp_ns;
+    // dds_forwardcdr takes over our reference, on success and on failure.
+    return write_status(dds_forwardcdr(entity_, d.release()));
+  }
+
+  Status write_status(dds_return_t rc) const {
     if (rc == DDS_RETCODE_TIMEOUT) {
       return Status::error("write on '" + topic_ +
                            "': timeout: reliable history full of unacknowledged data for longer than max_blocking_time");
@@ -579,7 +621,7 @@ class CycloneReader final : public Reader, private EndpointBase {
                 const QosProfile& qos, const ReaderOptions& options)
       : EndpointBase(std::move(core), topic, type, qos) {
     validate_names(topic, type, qos, "create_reader");
-    topic_entity_ = core_->create_topic(topic, type, "create_reader");
+    topic_entity_ = core_->create_topic(topic, type, "create_reader", &sertype_);
     QosPtr dqos = make_endpoint_qos(qos, false, options.user_data, DDS_INFINITY, options.ignore_local);
     ListenerPtr listener(dds_create_listener(this));
     dds_lset_data_available(listener.get(), &CycloneReader::on_data_available);
@@ -623,6 +665,36 @@ class CycloneReader final : public Reader, private EndpointBase {
       out.info.source_timestamp_ns = info.source_timestamp;
       out.info.reception_timestamp_ns = sample.reception_ns;
       out.info.publication_gid = publication_gid(info.publication_handle);
+      return true;
+    }
+  }
+
+  bool take_in_place(const std::function<void(const std::uint8_t* data, std::size_t size, const SampleInfo& info)>&
+                         consume) override {
+    struct Unref {
+      void operator()(ddsi_serdata* d) const { ddsi_serdata_unref(d); }
+    };
+    for (;;) {
+      ddsi_serdata* raw = nullptr;
+      dds_sample_info_t info;
+      const int n = dds_takecdr(entity_, &raw, 1, &info, DDS_ANY_STATE);
+      if (n < 0) {
+        throw std::runtime_error("take on '" + topic_ + "': " + dds_error(n));
+      }
+      if (n == 0) {
+        return false;
+      }
+      std::unique_ptr<ddsi_serdata, Unref> held(raw);
+      if (!info.valid_data) {
+        continue;  // instance-state change (e.g. all writers gone), no data
+      }
+      // Data samples of this reader come from our sertype's constructors.
+      const auto* d = static_cast<const OpaqueSerdata*>(raw);
+      SampleInfo si;
+      si.source_timestamp_ns = info.source_timestamp;
+      si.reception_timestamp_ns = d->created_ns;
+      si.publication_gid = publication_gid(info.publication_handle);
+      consume(d->bytes.get(), d->size, si);
       return true;
     }
   }

@@ -130,15 +130,7 @@ ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, c
   OpaqueSerdata* d = make_serdata(type, kind, s->size);
   if (d != nullptr && s->size != 0) {
     std::memcpy(d->bytes.get(), s->data, s->size);
-    // DDS-XTypes 7.6.3.1.2: a payload is padded to a multiple of 4 and the
-    // two low bits of the encapsulation options count the padding bytes,
-    // which then belong to the sample's size (Cyclone's own serialiser does
-    // exactly this). Only for a recognisable header (first byte 0).
-    const std::size_t pad = align4(s->size) - s->size;
-    if (pad != 0 && s->size >= 4 && d->bytes[0] == 0x00) {
-      d->bytes[3] = static_cast<std::uint8_t>((d->bytes[3] & 0xfcu) | pad);
-      d->size = static_cast<std::uint32_t>(s->size + pad);  // the zeroed padding
-    }
+    pad_to_multiple_of_4(d);
   }
   return d;
 }
@@ -291,6 +283,23 @@ const ddsi_sertype_ops kSertypeOps = [] {
 }();
 
 }  // namespace
+
+OpaqueSerdata* make_data_serdata(const ddsi_sertype* type, std::size_t size) {
+  return make_serdata(type, SDK_DATA, size);
+}
+
+void pad_to_multiple_of_4(OpaqueSerdata* d) {
+  // DDS-XTypes 7.6.3.1.2: a payload is padded to a multiple of 4 and the
+  // two low bits of the encapsulation options count the padding bytes,
+  // which then belong to the sample's size (Cyclone's own serialiser does
+  // exactly this). Only for a recognisable header (first byte 0).
+  const std::size_t size = d->size;
+  const std::size_t pad = align4(size) - size;
+  if (pad != 0 && size >= 4 && d->bytes[0] == 0x00) {
+    d->bytes[3] = static_cast<std::uint8_t>((d->bytes[3] & 0xfcu) | pad);
+    d->size = static_cast<std::uint32_t>(size + pad);  // the zeroed padding
+  }
+}
 
 ddsi_sertype* create_opaque_sertype(const std::string& type_name) {
   auto* st = new ddsi_sertype{};

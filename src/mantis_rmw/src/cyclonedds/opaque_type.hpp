@@ -39,6 +39,15 @@ struct OpaqueSerdata : ddsi_serdata {
   std::int64_t created_ns = 0;
 };
 
+/// A data serdata of `type` with room for `size` payload bytes (and zeroed
+/// padding after them), for the caller to fill; one reference, or nullptr when
+/// the allocation fails or the size is absurd.
+OpaqueSerdata* make_data_serdata(const ddsi_sertype* type, std::size_t size);
+
+/// Pads a filled data serdata to a multiple of 4 bytes as write() does: the
+/// zeroed padding joins the sample and the header's option bits count it.
+void pad_to_multiple_of_4(OpaqueSerdata* d);
+
 /// Creates a new sertype for DDS type name `type_name`, to be consumed by
 /// dds_create_topic_sertype (which may swap it for an identical one).
 ddsi_sertype* create_opaque_sertype(const std::string& type_name);

@@ -2,6 +2,13 @@
 // clients. They sleep on a condition variable that data arrival, timers,
 // intra-process pushes, service traffic and shutdown notify.
 //
+// Waiting can start with a spin (set_wait_spin(), or MANTIS_EXECUTOR_SPIN_US
+// in the environment when the executor is made): the waiting thread polls for
+// new work for that long, yielding between polls, before it sleeps. Work that
+// arrives within the spin then runs without the sleep/wake-up of a thread
+// (on the development VM about 12 us per inter-process hop), at the cost of a
+// core kept busy for up to the spin after each wake-up. Off (0) by default.
+//
 // A callback that throws std::exception is caught, logged with the node name
 // and counted (Node::callback_exception_count()); spinning goes on.
 #pragma once
@@ -67,6 +74,11 @@ class Executor {
 
   /// Makes spin() return (and spin_once stop waiting). Spinning again resets it.
   void cancel();
+  /// How long a thread waiting for work polls before it sleeps (0: sleep at
+  /// once). Throws std::invalid_argument when negative or over 1 s. Safe while
+  /// spinning; takes effect at the next wait.
+  void set_wait_spin(std::chrono::microseconds spin);
+  std::chrono::microseconds wait_spin() const;
   bool is_spinning() const { return spinning_.load(); }
   const std::shared_ptr<Context>& context() const { return context_; }
 

@@ -207,17 +207,32 @@ class Publisher : public PublisherBase, public detail::IpcPublisherBase {
     }
   }
 
+  // Serialises straight into the middleware's sample buffer (no copy of
+  // the bytes before they reach DDS).
   void serialize_and_write(const T& msg) {
-    std::lock_guard lock(buffer_mutex_);
-    if (auto st = mantis_interfaces::serialize(msg, buffer_); !st.ok()) {
-      write_failures_.fetch_add(1, std::memory_order_relaxed);
+    const std::size_t size = mantis_interfaces::serialized_size(msg);
+    bool filled = false, serialised = false;
+    const rmw::Status st = writer_->write_in_place(size, [&](std::uint8_t* dst) {
+      filled = true;
+      if (auto s = mantis_interfaces::serialize_into(msg, dst, size); !s.ok()) {
+        return rmw::Status::error(s.message());
+      }
+      serialised = true;
+      return rmw::Status::success();
+    });
+    if (serialised) {
+      serializations_.fetch_add(1, std::memory_order_relaxed);
+      node_serializations_->fetch_add(1, std::memory_order_relaxed);
+    }
+    if (st.ok()) return;
+    write_failures_.fetch_add(1, std::memory_order_relaxed);
+    if (filled && !serialised) {
       MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "publisher on {}: cannot serialise {}: {}",
                             topic_, type_->ros_name, st.message());
-      return;
+    } else {
+      MANTIS_WARN_THROTTLE(node_->logger(), 1000, "publisher on {}: DDS write failed: {}", topic_,
+                           st.message());
     }
-    serializations_.fetch_add(1, std::memory_order_relaxed);
-    node_serializations_->fetch_add(1, std::memory_order_relaxed);
-    write_bytes(buffer_);
   }
 
   rmw::Gid gid_ = writer_->gid();

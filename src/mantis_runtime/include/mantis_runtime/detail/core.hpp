@@ -29,33 +29,52 @@ using SteadyTime = std::chrono::steady_clock::time_point;
 
 /// What an executor sleeps on: data, timers, intra-process pushes, service
 /// traffic and shutdown all notify it.
+///
+/// With a spin time set, wait() first polls for a notification for up to that
+/// long, yielding the core between polls, and only then blocks on the
+/// condition variable: work that comes within the spin is picked up without a
+/// futex sleep and wake-up (which is most of an inter-process hop's latency),
+/// at the price of a busy core while it spins.
 class Waker {
  public:
   void notify() {
     {
       std::lock_guard lock(mutex_);
-      pending_ = true;
+      pending_.store(true);
     }
     cv_.notify_all();
   }
   void clear() {
     std::lock_guard lock(mutex_);
-    pending_ = false;
+    pending_.store(false);
   }
   /// Waits until notified or `deadline` (none: no limit).
   void wait(std::optional<SteadyTime> deadline) {
+    if (const auto spin = std::chrono::nanoseconds(spin_ns_.load(std::memory_order_relaxed)); spin.count() > 0) {
+      auto until = std::chrono::steady_clock::now() + spin;
+      if (deadline && *deadline < until) until = *deadline;
+      while (!pending_.load()) {
+        if (std::chrono::steady_clock::now() >= until) break;
+        std::this_thread::yield();
+      }
+      if (pending_.load() || (deadline && std::chrono::steady_clock::now() >= *deadline)) return;
+    }
     std::unique_lock lock(mutex_);
     if (deadline) {
-      cv_.wait_until(lock, *deadline, [&] { return pending_; });
+      cv_.wait_until(lock, *deadline, [&] { return pending_.load(); });
     } else {
-      cv_.wait(lock, [&] { return pending_; });
+      cv_.wait(lock, [&] { return pending_.load(); });
     }
   }
+  /// How long wait() polls before it blocks (0: blocks at once).
+  void set_spin(std::chrono::nanoseconds spin) { spin_ns_.store(spin.count(), std::memory_order_relaxed); }
+  std::chrono::nanoseconds spin() const { return std::chrono::nanoseconds(spin_ns_.load(std::memory_order_relaxed)); }
 
  private:
   std::mutex mutex_;
   std::condition_variable cv_;
-  bool pending_ = false;
+  std::atomic<bool> pending_{false};  // written under mutex_, read by the spin without it
+  std::atomic<std::int64_t> spin_ns_{0};
 };
 
 class NodeBase;

@@ -1,4 +1,7 @@
-// Cyclone DDS domain configuration applied by the Mantis plugin.
+// The Cyclone DDS domain configuration the Mantis plugin applies. Public so that
+// tools comparing against Cyclone's own programs (mantis-bench-runtime runs
+// ddsperf with it as CYCLONEDDS_URI) use exactly the same settings. Plain string
+// building: no DDS dependency.
 //
 // What is set and why (see REFERENCES.md "Large messages"; ros2/ros2#946,
 // cyclonedds#484): Cyclone over UDP with the kernel's default socket receive
@@ -29,10 +32,11 @@
 
 #include <string>
 
-namespace mantis::rmw::cyclone {
+namespace mantis::rmw {
 
-/// The configuration string for dds_create_domain(): our XML, then
-/// CYCLONEDDS_URI's content when set (comma-separated, later wins).
-std::string domain_config(bool localhost_only);
+/// The configuration string the Cyclone plugin passes to dds_create_domain():
+/// our XML, then CYCLONEDDS_URI's content when set (comma-separated, later
+/// wins). Also valid as a CYCLONEDDS_URI value for Cyclone's own tools.
+std::string cyclonedds_domain_config(bool localhost_only);
 
-}  // namespace mantis::rmw::cyclone
+}  // namespace mantis::rmw
