@@ -10,6 +10,7 @@ find_package(CLI11 REQUIRED)
 add_library(mantis_detection SHARED
   src/evaluation.cpp
   src/patch_dictionary.cpp
+  src/mat_pool.cpp
   src/boosting.cpp
   src/synthetic.cpp
   src/patch_detector.cpp

@@ -1,7 +1,11 @@
 #include "mantis_detection/patch_detector.hpp"
 
+#include "mat_pool.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <random>
@@ -66,7 +70,7 @@ cv::Mat to_gray(const cv::Mat & image)
     return image;
   }
   if (image.type() == CV_8UC3) {
-    cv::Mat g;
+    cv::Mat g = detail::pooled();
     cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
     return g;
   }
@@ -137,38 +141,91 @@ void append_features(FeatureMatrix & x, const ChannelImages & crop, const PatchD
   ++x.rows;
 }
 
-/// Necessary conditions of PatchDetector::passes_pruning for the windows of one pyramid level at
-/// even positions, from per-level tables: the window's count of valid samples (integral image)
-/// and the range of its valid samples (min / max filters). passes_pruning samples every second
-/// pixel from the window's top-left, so for even top-lefts these are the even-even pixels. The
-/// median lies within the range and the size test is monotonic in it, so a window decided here is
-/// decided as passes_pruning would: the prefilter only saves time and never changes a result.
+/// The smallest positive finite float t with pred(t) (pred monotone: false then true), or NaN when
+/// pred holds for none.
+template<class Pred>
+float first_float_where(const Pred & pred)
+{
+  // Positive floats are ordered as their bit patterns.
+  std::uint32_t lo = 1u;
+  std::uint32_t hi = 0x7f7fffffu;  // largest finite float
+  auto at = [](std::uint32_t bits) {
+      float f = 0.0f;
+      std::memcpy(&f, &bits, sizeof f);
+      return f;
+    };
+  if (!pred(at(hi))) {
+    return std::numeric_limits<float>::quiet_NaN();
+  }
+  while (lo < hi) {
+    const std::uint32_t mid = lo + (hi - lo) / 2;
+    if (pred(at(mid))) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return at(lo);
+}
+
+/// Decides most windows of one pyramid level (at even positions) as PatchDetector::passes_pruning
+/// would, from per-level tables. passes_pruning samples every second pixel from the window's
+/// top-left, so for even top-lefts its samples are the even-even pixels of the window. Its size
+/// test is monotonic in the median depth m (width = window.width / scale * m / fx, the same for
+/// height): it holds exactly for m in [t_lo, t_hi], two floats found once per level by bisection
+/// over the same expressions. The median (the sample of rank n / 2 of the n valid samples) is at
+/// least t_lo iff at most n / 2 samples are under t_lo, and at most t_hi iff more than n / 2 are
+/// at or under t_hi: counts read from integral images of those indicators, as the count of valid
+/// samples. When the size test holds and the window's valid samples span at most surface_band
+/// (min / max filters), every sample is near the median and the surface test is the valid count.
+/// Only the remaining windows (size test passed, depth range wider than the band) need
+/// passes_pruning itself: the prefilter saves time and never changes a result.
 class PruningPrefilter
 {
 public:
   PruningPrefilter(const cv::Mat & depth, cv::Size window, const DepthPruningParams & q, double scale,
     double fx, double fy)
-  : window_(window), q_(q), scale_(scale), fx_(fx), fy_(fy), cw_((window.width + 1) / 2),
-    ch_((window.height + 1) / 2)
+  : q_(q), cw_((window.width + 1) / 2), ch_((window.height + 1) / 2)
   {
+    // The expressions of passes_pruning.
+    const auto width = [&](double m) {return window.width / scale * m / fx;};
+    const auto height = [&](double m) {return window.height / scale * m / fy;};
+    t_lo_ = first_float_where([&](float m) {return width(m) >= q.min_width && height(m) >= q.min_height;});
+    const float above_hi = first_float_where([&](float m) {return width(m) > q.max_width || height(m) > q.max_height;});
+    // t_hi: the float just under the first one above the range (none above: every float).
+    t_hi_ = std::isnan(above_hi) ? std::numeric_limits<float>::max() :
+      std::nextafter(above_hi, 0.0f);
+    sizes_possible_ = !std::isnan(t_lo_) && !(above_hi <= t_lo_);
     const cv::Size gs((depth.cols + 1) / 2, (depth.rows + 1) / 2);
-    cv::Mat valid(gs, CV_8U);
-    cv::Mat lo(gs, CV_32F);
-    cv::Mat hi(gs, CV_32F);
+    cv::Mat valid = detail::pooled(gs, CV_8U);
+    cv::Mat under_lo = detail::pooled(gs, CV_8U);
+    cv::Mat upto_hi = detail::pooled(gs, CV_8U);
+    cv::Mat lo = detail::pooled(gs, CV_32F);
+    cv::Mat hi = detail::pooled(gs, CV_32F);
+    for (cv::Mat * m : {&count_, &under_lo_, &upto_hi_, &min_, &max_}) {
+      *m = detail::pooled();
+    }
+    const float t_lo = sizes_possible_ ? t_lo_ : 0.0f;
     for (int j = 0; j < gs.height; ++j) {
       const float * row = depth.ptr<float>(2 * j);
       auto * v = valid.ptr<std::uint8_t>(j);
+      auto * ul = under_lo.ptr<std::uint8_t>(j);
+      auto * uh = upto_hi.ptr<std::uint8_t>(j);
       float * a = lo.ptr<float>(j);
       float * b = hi.ptr<float>(j);
       for (int i = 0; i < gs.width; ++i) {
         const float d = row[2 * i];
         const bool ok = std::isfinite(d) && d > 0.0f;
         v[i] = ok ? 1 : 0;
+        ul[i] = ok && d < t_lo ? 1 : 0;
+        uh[i] = ok && d <= t_hi_ ? 1 : 0;
         a[i] = ok ? d : std::numeric_limits<float>::max();
         b[i] = ok ? d : -std::numeric_limits<float>::max();
       }
     }
     cv::integral(valid, count_, CV_32S);
+    cv::integral(under_lo, under_lo_, CV_32S);
+    cv::integral(upto_hi, upto_hi_, CV_32S);
     const cv::Mat k = cv::Mat::ones(ch_, cw_, CV_8U);
     cv::erode(lo, min_, k, cv::Point(0, 0));
     cv::dilate(hi, max_, k, cv::Point(0, 0));
@@ -177,46 +234,40 @@ public:
   enum class Verdict { kFails, kPasses, kUndecided };
 
   /// What passes_pruning would say of the window with top-left (x, y) (both even, inside the
-  /// level), where the tables decide it: kFails when too few samples are valid or no median
-  /// within the sample range gives a plausible size; kPasses when every median within the range
-  /// does and the whole range lies within surface_band (every valid sample is then near the
-  /// median); kUndecided otherwise (passes_pruning must look).
+  /// level), where the tables decide it; kUndecided otherwise (passes_pruning must look).
   Verdict verdict(int x, int y) const
   {
     const int i = x / 2;
     const int j = y / 2;
-    const int n = count_.at<int>(j + ch_, i + cw_) - count_.at<int>(j, i + cw_) - count_.at<int>(j + ch_, i) +
-      count_.at<int>(j, i);
+    const auto box_sum = [&](const cv::Mat & s) {
+        return s.at<int>(j + ch_, i + cw_) - s.at<int>(j, i + cw_) - s.at<int>(j + ch_, i) + s.at<int>(j, i);
+      };
+    const int n = box_sum(count_);
     const std::size_t valid = static_cast<std::size_t>(n);
     const int total = cw_ * ch_;
-    if (valid < q_.min_valid_fraction * total || valid == 0) {
+    if (valid < q_.min_valid_fraction * total || valid == 0 || !sizes_possible_) {
       return Verdict::kFails;
     }
-    // The same expressions as passes_pruning, at the smallest and largest valid sample.
-    const double dmin = min_.at<float>(j, i);
-    const double dmax = max_.at<float>(j, i);
-    const double wmin = window_.width / scale_ * dmin / fx_;
-    const double wmax = window_.width / scale_ * dmax / fx_;
-    const double hmin = window_.height / scale_ * dmin / fy_;
-    const double hmax = window_.height / scale_ * dmax / fy_;
-    if (wmax < q_.min_width || wmin > q_.max_width || hmax < q_.min_height || hmin > q_.max_height) {
-      return Verdict::kFails;
+    const int mid = n / 2;  // rank of the median
+    if (box_sum(under_lo_) > mid || box_sum(upto_hi_) < mid + 1) {
+      return Verdict::kFails;  // median under t_lo or above t_hi: the size test fails
     }
     // |d - median| <= dmax - dmin for every valid sample (exact in double for float samples).
-    if (dmax - dmin <= q_.surface_band && wmin >= q_.min_width && wmax <= q_.max_width &&
-      hmin >= q_.min_height && hmax <= q_.max_height)
-    {
+    const double dmin = min_.at<float>(j, i);
+    const double dmax = max_.at<float>(j, i);
+    if (dmax - dmin <= q_.surface_band) {
       return valid < q_.min_surface_fraction * total ? Verdict::kFails : Verdict::kPasses;
     }
     return Verdict::kUndecided;
   }
 
 private:
-  cv::Size window_;
   DepthPruningParams q_;
-  double scale_, fx_, fy_;
   int cw_, ch_;
-  cv::Mat count_, min_, max_;
+  float t_lo_ = 0.0f;
+  float t_hi_ = 0.0f;
+  bool sizes_possible_ = false;
+  cv::Mat count_, under_lo_, upto_hi_, min_, max_;
 };
 
 double max_iou(const Box & b, const std::vector<Box> & objects)
@@ -226,6 +277,99 @@ double max_iou(const Box & b, const std::vector<Box> & objects)
     m = std::max(m, iou(b, o));
   }
   return m;
+}
+
+/// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
+/// (boxes in original pixels, scores) and the level's counts.
+void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat & depth, double s, double fx,
+  double fy, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
+{
+  const PatchDetectorParams & p = det.params();
+  const bool pruning = p.use_depth && p.pruning.enabled;
+  const cv::Size win = p.window;
+  const cv::Size ls(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s)));
+  const double sx = static_cast<double>(ls.width) / gray.cols;
+  const double sy = static_cast<double>(ls.height) / gray.rows;
+  cv::Mat lg = detail::pooled();
+  cv::resize(gray, lg, ls, 0.0, 0.0, cv::INTER_LINEAR);
+  cv::Mat ld = detail::pooled();
+  if (p.use_depth) {
+    cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+  }
+  // Candidate pruning first (rows of window positions in parallel, collected in order):
+  // response maps are computed only for levels with a candidate, and only over the region the
+  // surviving candidates read.
+  const int nx = (ls.width - win.width) / p.stride + 1;
+  const int ny = (ls.height - win.height) / p.stride + 1;
+  std::vector<std::vector<cv::Point>> row_candidates(static_cast<std::size_t>(ny));
+  std::optional<PruningPrefilter> prefilter;
+  if (pruning && p.stride % 2 == 0) {
+    prefilter.emplace(ld, win, p.pruning, sx, fx, fy);
+  }
+  cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range & rows) {
+      for (int j = rows.start; j < rows.end; ++j) {
+        const int y = j * p.stride;
+        auto & out = row_candidates[static_cast<std::size_t>(j)];
+        for (int i = 0; i < nx; ++i) {
+          const int x = i * p.stride;
+          const PruningPrefilter::Verdict v = prefilter ? prefilter->verdict(x, y) :
+            PruningPrefilter::Verdict::kUndecided;
+          if (!pruning || v == PruningPrefilter::Verdict::kPasses ||
+            (v == PruningPrefilter::Verdict::kUndecided &&
+            det.passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)))
+          {
+            out.emplace_back(x, y);
+          }
+        }
+      }
+    });
+  // Per-thread buffers that keep their memory from level to level and call to call.
+  thread_local std::vector<cv::Point> candidates;
+  thread_local std::vector<double> level_scores;
+  thread_local std::vector<float> feats;
+  candidates.clear();
+  for (const auto & r : row_candidates) {
+    candidates.insert(candidates.end(), r.begin(), r.end());
+  }
+  st.windows += static_cast<long long>(nx) * ny;
+  st.pruned += static_cast<long long>(nx) * ny - static_cast<long long>(candidates.size());
+  if (candidates.empty()) {
+    return;
+  }
+  const ChannelImages ch = compute_channels(lg, ld);
+  const ResponseEngine engine(ch, det.dictionary());
+  // Row bands of candidates: each band's response maps cover only the rows its windows read,
+  // so the temporary maps stay small and in cache.
+  level_scores.assign(candidates.size(), 0.0);
+  std::size_t begin = 0;
+  while (begin < candidates.size()) {
+    const int band = candidates[begin].y / kBandRows;
+    std::size_t end = begin;
+    while (end < candidates.size() && candidates[end].y / kBandRows == band) {
+      ++end;
+    }
+    const std::size_t n = end - begin;
+    engine.window_features(candidates.data() + begin, n, feats);
+    // Boosted sums, stump by stump over the band (column-major features; per candidate the same
+    // additions in the same order as BoostedClassifier::score).
+    double * out = level_scores.data() + begin;
+    for (const Stump & stump : det.classifier().stumps()) {
+      const float * col = feats.data() + static_cast<std::size_t>(stump.feature) * n;
+      for (std::size_t i = 0; i < n; ++i) {
+        out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+      }
+    }
+    begin = end;
+  }
+  st.scored += static_cast<long long>(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const cv::Point & c = candidates[i];
+    const double sc = level_scores[i];
+    if (sc > p.score_threshold) {
+      boxes.push_back(Box{c.x / sx, c.y / sy, win.width / sx, win.height / sy});
+      scores.push_back(sc);
+    }
+  }
 }
 
 }  // namespace
@@ -443,94 +587,53 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   }
   const cv::Mat gray = to_gray(image);
   const cv::Size win = params_.window;
-  DetectionStats st;
-  std::vector<Box> boxes;
-  std::vector<double> scores;
+  // Pyramid levels down to the first smaller than the window.
+  std::vector<double> level_scales;
   for (double s : pyramid_scales(params_)) {
-    const cv::Size ls(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s)));
-    if (ls.width < win.width || ls.height < win.height) {
+    if (std::lround(gray.cols * s) < win.width || std::lround(gray.rows * s) < win.height) {
       break;
     }
-    const double sx = static_cast<double>(ls.width) / gray.cols;
-    const double sy = static_cast<double>(ls.height) / gray.rows;
-    cv::Mat lg;
-    cv::resize(gray, lg, ls, 0.0, 0.0, cv::INTER_LINEAR);
-    cv::Mat ld;
-    if (params_.use_depth) {
-      cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
-    }
-    // Candidate pruning first (rows of window positions in parallel, collected in order):
-    // response maps are computed only for levels with a candidate, and only over the region the
-    // surviving candidates read.
-    const int nx = (ls.width - win.width) / params_.stride + 1;
-    const int ny = (ls.height - win.height) / params_.stride + 1;
-    std::vector<std::vector<cv::Point>> row_candidates(static_cast<std::size_t>(ny));
-    std::optional<PruningPrefilter> prefilter;
-    if (pruning && params_.stride % 2 == 0) {
-      prefilter.emplace(ld, win, params_.pruning, sx, fx, fy);
-    }
-    cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range & rows) {
-        for (int j = rows.start; j < rows.end; ++j) {
-          const int y = j * params_.stride;
-          auto & out = row_candidates[static_cast<std::size_t>(j)];
-          for (int i = 0; i < nx; ++i) {
-            const int x = i * params_.stride;
-            const PruningPrefilter::Verdict v = prefilter ? prefilter->verdict(x, y) :
-              PruningPrefilter::Verdict::kUndecided;
-            if (!pruning || v == PruningPrefilter::Verdict::kPasses ||
-              (v == PruningPrefilter::Verdict::kUndecided &&
-              passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)))
-            {
-              out.emplace_back(x, y);
-            }
-          }
-        }
-      });
-    std::vector<cv::Point> candidates;
-    for (const auto & r : row_candidates) {
-      candidates.insert(candidates.end(), r.begin(), r.end());
-    }
-    st.windows += static_cast<long long>(nx) * ny;
-    st.pruned += static_cast<long long>(nx) * ny - static_cast<long long>(candidates.size());
-    if (candidates.empty()) {
-      continue;
-    }
-    const ChannelImages ch = compute_channels(lg, ld);
-    const ResponseEngine engine(ch, dict_);
-    // Row bands of candidates: each band's response maps cover only the rows its windows read,
-    // so the temporary maps stay small and in cache.
-    std::vector<double> level_scores(candidates.size(), 0.0);
-    std::size_t begin = 0;
-    while (begin < candidates.size()) {
-      const int band = candidates[begin].y / kBandRows;
-      std::size_t end = begin;
-      while (end < candidates.size() && candidates[end].y / kBandRows == band) {
-        ++end;
+    level_scales.push_back(s);
+  }
+  struct LevelResult
+  {
+    std::vector<Box> boxes;
+    std::vector<double> scores;
+    DetectionStats stats;
+  };
+  // Per-thread, so their memory (every window of a level with a low threshold) is kept from call
+  // to call.
+  thread_local std::vector<LevelResult> kept_levels;
+  std::vector<LevelResult> & levels = kept_levels;  // this thread's, also in the tasks below
+  levels.resize(level_scales.size());
+  for (LevelResult & l : levels) {
+    l.boxes.clear();
+    l.scores.clear();
+    l.stats = DetectionStats{};
+  }
+  // One level per task, both cores busy on different levels (largest first: the pool hands the
+  // tasks out in index order), so the serial parts of a level (pyramid images, integral images,
+  // depth medians, scoring) overlap too. The parallel loops inside a level then run in the
+  // level's thread. Each level's windows are scored as in a serial run, and the levels are
+  // merged in order below: the output does not depend on the thread count.
+  cv::parallel_for_(cv::Range(0, static_cast<int>(level_scales.size())), [&](const cv::Range & range) {
+      for (int li = range.start; li < range.end; ++li) {
+        detect_level(*this, gray, depth, level_scales[static_cast<std::size_t>(li)], fx, fy,
+          levels[static_cast<std::size_t>(li)].boxes, levels[static_cast<std::size_t>(li)].scores,
+          levels[static_cast<std::size_t>(li)].stats);
       }
-      const std::vector<cv::Point> chunk(candidates.begin() + static_cast<std::ptrdiff_t>(begin),
-        candidates.begin() + static_cast<std::ptrdiff_t>(end));
-      const std::vector<float> feats = engine.window_features(chunk);
-      // Boosted sums, stump by stump over the band (column-major features; per candidate the same
-      // additions in the same order as BoostedClassifier::score).
-      const std::size_t n = chunk.size();
-      double * out = level_scores.data() + begin;
-      for (const Stump & stump : classifier_.stumps()) {
-        const float * col = feats.data() + static_cast<std::size_t>(stump.feature) * n;
-        for (std::size_t i = 0; i < n; ++i) {
-          out[i] += col[i] > stump.threshold ? stump.above : stump.below;
-        }
-      }
-      begin = end;
-    }
-    st.scored += static_cast<long long>(candidates.size());
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      const cv::Point & c = candidates[i];
-      const double sc = level_scores[i];
-      if (sc > params_.score_threshold) {
-        boxes.push_back(Box{c.x / sx, c.y / sy, win.width / sx, win.height / sy});
-        scores.push_back(sc);
-      }
-    }
+    }, static_cast<double>(level_scales.size()));
+  DetectionStats st;
+  thread_local std::vector<Box> boxes;
+  thread_local std::vector<double> scores;
+  boxes.clear();
+  scores.clear();
+  for (const LevelResult & l : levels) {
+    boxes.insert(boxes.end(), l.boxes.begin(), l.boxes.end());
+    scores.insert(scores.end(), l.scores.begin(), l.scores.end());
+    st.windows += l.stats.windows;
+    st.pruned += l.stats.pruned;
+    st.scored += l.stats.scored;
   }
   const auto kept = non_maximum_suppression(boxes, scores, params_.nms_iou,
     static_cast<std::size_t>(params_.max_detections));

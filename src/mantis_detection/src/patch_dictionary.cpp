@@ -1,7 +1,11 @@
 #include "mantis_detection/patch_dictionary.hpp"
 
+#include "mat_pool.hpp"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -12,6 +16,21 @@
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MANTIS_DETECTION_X86_DISPATCH 1
+/// Also compiled for AVX2 and picked at load time where the CPU has it: element-wise double
+/// arithmetic gives the same values at either width (AVX2 without FMA: no contraction).
+#define MANTIS_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MANTIS_AVX2_CLONES
+#endif
 
 namespace mantis::detection
 {
@@ -31,22 +50,25 @@ ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth)
   if (image.empty()) {
     throw std::invalid_argument("compute_channels: image is empty");
   }
+  // Pooled memory (mat_pool.hpp): the detector computes these for every pyramid level.
   ChannelImages out;
-  cv::Mat gray;
+  out.intensity = detail::pooled();
+  out.gradient = detail::pooled();
+  cv::Mat gray = detail::pooled();
   if (image.type() == CV_8UC3) {
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
     gray.convertTo(out.intensity, CV_32F, 1.0 / 255.0);
   } else if (image.type() == CV_8UC1) {
     image.convertTo(out.intensity, CV_32F, 1.0 / 255.0);
   } else if (image.type() == CV_32FC1) {
-    out.intensity = image.clone();
+    out.intensity = detail::pooled_clone(image);
   } else {
     throw std::invalid_argument(
       "compute_channels: image must be CV_8UC1, CV_8UC3 or CV_32FC1, got type " +
       std::to_string(image.type()));
   }
-  cv::Mat dx;
-  cv::Mat dy;
+  cv::Mat dx = detail::pooled();
+  cv::Mat dy = detail::pooled();
   cv::Sobel(out.intensity, dx, CV_32F, 1, 0, 3);
   cv::Sobel(out.intensity, dy, CV_32F, 0, 1, 3);
   cv::magnitude(dx, dy, out.gradient);
@@ -56,7 +78,7 @@ ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth)
         "compute_channels: depth must be CV_32FC1 of the image size (" +
         std::to_string(image.cols) + "x" + std::to_string(image.rows) + ")");
     }
-    out.depth = depth.clone();
+    out.depth = detail::pooled_clone(depth);
   }
   return out;
 }
@@ -104,12 +126,33 @@ std::vector<float> valid_values(const cv::Mat & m)
   return v;
 }
 
+/// Median of the finite values of a CV_32FC1 image (NaN when there are none), in pooled scratch.
+double median_of_valid(const cv::Mat & m)
+{
+  cv::Mat buf = detail::pooled(cv::Size(static_cast<int>(m.total()), 1), CV_32F);
+  float * v = buf.ptr<float>();
+  std::size_t n = 0;
+  for (int y = 0; y < m.rows; ++y) {
+    const float * row = m.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      if (std::isfinite(row[x])) {
+        v[n++] = row[x];
+      }
+    }
+  }
+  if (n == 0) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  std::nth_element(v, v + n / 2, v + n);
+  return v[n / 2];
+}
+
 /// Replaces NaN with the median of the valid values (0 when there are none).
 cv::Mat fill_missing(const cv::Mat & depth)
 {
-  const double med = median_of(valid_values(depth));
+  const double med = median_of_valid(depth);
   const float fill = std::isfinite(med) ? static_cast<float>(med) : 0.0f;
-  cv::Mat out = depth.clone();
+  cv::Mat out = detail::pooled_clone(depth);
   for (int y = 0; y < out.rows; ++y) {
     float * row = out.ptr<float>(y);
     for (int x = 0; x < out.cols; ++x) {
@@ -199,6 +242,155 @@ PatchDictionary build_dictionary(
 namespace
 {
 
+/// Bits set in each 8-bit value.
+constexpr std::array<std::uint8_t, 256> kBitCount = [] {
+    std::array<std::uint8_t, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      t[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((i & 1) + ((i >> 1) & 1) + ((i >> 2) & 1) +
+        ((i >> 3) & 1) + ((i >> 4) & 1) + ((i >> 5) & 1) + ((i >> 6) & 1) + ((i >> 7) & 1));
+    }
+    return t;
+  }();
+
+/// Widest window median_filter_u8 computes itself (one 16-byte load per window column).
+constexpr int kMaxMedianSide = 15;
+
+}  // namespace
+
+cv::Mat median_filter_u8(const cv::Mat & src, int side)
+{
+  if (src.type() != CV_8UC1 || src.empty()) {
+    throw std::invalid_argument("median_filter_u8: image must be a non-empty CV_8UC1");
+  }
+  if (side < 1 || side % 2 == 0) {
+    throw std::invalid_argument("median_filter_u8: side must be odd and >= 1, got " + std::to_string(side));
+  }
+  if (side == 1) {
+    return src.clone();
+  }
+  if (side > kMaxMedianSide) {
+    cv::Mat dst;
+    cv::medianBlur(src, dst, side);
+    return dst;
+  }
+  const int r = side / 2;
+  cv::Mat padded = detail::pooled();
+  cv::copyMakeBorder(src, padded, r, r, r, r, cv::BORDER_REPLICATE);
+  // The padded image's columns as rows (so a window column is 16 contiguous bytes, the last ones
+  // spare), values shifted by -128 so that signed byte comparisons order them.
+  cv::Mat cols = detail::pooled(cv::Size(padded.rows + 16, padded.cols), CV_8S);
+  cols.setTo(0);
+  for (int y = 0; y < padded.rows; ++y) {
+    const std::uint8_t * p = padded.ptr<std::uint8_t>(y);
+    for (int x = 0; x < padded.cols; ++x) {
+      cols.at<std::int8_t>(x, y) = static_cast<std::int8_t>(p[x] - 128);
+    }
+  }
+  cv::Mat dst = detail::pooled(src.size(), CV_8UC1);
+  // The median of n = side^2 values is the value m of rank n / 2 (0-based): below <= rank <
+  // below + equal, with below / equal the window's counts of values under / at m. Along each
+  // output row the window slides by one column and the counts are updated from the column that
+  // leaves and the one that enters; m then moves by one level at a time, recounting the window's
+  // values at the new level (depth medians change slowly along a row).
+  const int rank = side * side / 2;
+  const unsigned mask = (1u << side) - 1u;
+#if defined(__SSE2__)
+  alignas(16) std::int8_t lanes[16];
+  for (int i = 0; i < 16; ++i) {
+    lanes[i] = static_cast<std::int8_t>(i < side ? -1 : 0);
+  }
+  const __m128i lane_mask = _mm_load_si128(reinterpret_cast<const __m128i *>(lanes));
+#endif
+  cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range & rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        auto column = [&](int x) {return cols.ptr<std::int8_t>(x) + y;};
+        // Counts of one window column (side values) under / at the level m (shifted by -128).
+        auto counts = [&](const std::int8_t * c, int m, int & lt, int & eq) {
+#if defined(__SSE2__)
+            const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i *>(c));
+            const __m128i mv = _mm_set1_epi8(static_cast<char>(m));
+            const unsigned l = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmplt_epi8(v, mv))) & mask;
+            const unsigned e = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, mv))) & mask;
+            lt = kBitCount[l & 0xffu] + kBitCount[l >> 8];
+            eq = kBitCount[e & 0xffu] + kBitCount[e >> 8];
+#else
+            lt = 0;
+            eq = 0;
+            for (int i = 0; i < side; ++i) {
+              lt += c[i] < m;
+              eq += c[i] == m;
+            }
+#endif
+          };
+        // Count of the values at level m in the window whose first column is x.
+        auto window_equal = [&](int x, int m) {
+#if defined(__SSE2__)
+            const __m128i mv = _mm_set1_epi8(static_cast<char>(m));
+            __m128i acc = _mm_setzero_si128();
+            for (int j = 0; j < side; ++j) {
+              const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i *>(column(x + j)));
+              acc = _mm_sub_epi8(acc, _mm_cmpeq_epi8(v, mv));  // +1 per equal value (at most 15)
+            }
+            acc = _mm_and_si128(acc, lane_mask);
+            const __m128i sums = _mm_sad_epu8(acc, _mm_setzero_si128());
+            return _mm_cvtsi128_si32(sums) + _mm_extract_epi16(sums, 4);
+#else
+            int equal = 0;
+            for (int j = 0; j < side; ++j) {
+              const std::int8_t * c = column(x + j);
+              for (int i = 0; i < side; ++i) {
+                equal += c[i] == m;
+              }
+            }
+            return equal;
+#endif
+          };
+        // Count of the values under level m in the window whose first column is x.
+        auto window_below = [&](int x, int m) {
+            int below = 0;
+            for (int j = 0; j < side; ++j) {
+              int lt = 0;
+              int eq = 0;
+              counts(column(x + j), m, lt, eq);
+              below += lt;
+            }
+            return below;
+          };
+        std::uint8_t * out = dst.ptr<std::uint8_t>(y);
+        int m = static_cast<int>(src.at<std::uint8_t>(y, 0)) - 128;
+        int below = window_below(0, m);
+        int equal = window_equal(0, m);
+        for (int x = 0; x < src.cols; ++x) {
+          if (x > 0) {
+            int lt_out = 0;
+            int eq_out = 0;
+            int lt_in = 0;
+            int eq_in = 0;
+            counts(column(x - 1), m, lt_out, eq_out);
+            counts(column(x + side - 1), m, lt_in, eq_in);
+            below += lt_in - lt_out;
+            equal += eq_in - eq_out;
+          }
+          while (below > rank) {  // the median is under m
+            --m;
+            equal = window_equal(x, m);
+            below -= equal;
+          }
+          while (below + equal <= rank) {  // the median is above m
+            ++m;
+            below += equal;
+            equal = window_equal(x, m);
+          }
+          out[x] = static_cast<std::uint8_t>(m + 128);
+        }
+      }
+    });
+  return dst;
+}
+
+namespace
+{
+
 /// What every template on one channel image shares: the (filled) image, its integral images and,
 /// for depth, the quantised image and its median filters per template side.
 struct ChannelPrep
@@ -212,6 +404,7 @@ struct ChannelPrep
   std::map<int, cv::Mat> medians;  ///< side -> median-filtered q
 
   ChannelPrep(const cv::Mat & image, Channel channel, const std::vector<int> & sides)
+  : sum(detail::pooled()), sqsum(detail::pooled()), q(detail::pooled())
   {
     img = channel == Channel::kDepth ? fill_missing(image) : image;
     cv::integral(img, sum, sqsum, CV_64F, CV_64F);
@@ -222,7 +415,14 @@ struct ChannelPrep
       img.convertTo(q, CV_8U, 1.0 / step, -dmin / step);
       for (int side : sides) {
         if (medians.count(side) == 0) {
-          cv::medianBlur(q, medians[side], side);
+          // The same values either way; cv::medianBlur is the faster up to side 5, the level
+          // tracking of median_filter_u8 (about 3x) from side 7 on depth images.
+          if (side <= 5) {
+            medians[side] = detail::pooled();
+            cv::medianBlur(q, medians[side], side);
+          } else {
+            medians[side] = median_filter_u8(q, side);
+          }
         }
       }
     }
@@ -242,6 +442,7 @@ struct SizeNorm
 };
 
 /// Fills out.inv_norm (and out.median for depth), already allocated to out.rect's size.
+MANTIS_AVX2_CLONES
 void fill_size_norm(const ChannelPrep & prep, Channel channel, cv::Size tsize, double min_depth_std,
   DepthMedian median, SizeNorm & out)
 {
@@ -319,14 +520,11 @@ void fill_size_norm(const ChannelPrep & prep, Channel channel, cv::Size tsize, d
   }
 }
 
-/// Raw NCC of `templ` at the template positions `rect` (inside norm.rect): correlation of the
-/// centred template with the image patch (direct filtering; no DFT for these small templates),
-/// then the size's normalisation.
 /// Per-thread scratch memory that outlives a call (the pool's threads persist), so the large
 /// temporary maps of every entry and level reuse the same pages instead of fresh allocations.
 float * scratch(int slot, std::size_t n)
 {
-  thread_local std::vector<float> buffers[3];
+  thread_local std::vector<float> buffers[4];
   auto & b = buffers[slot];
   if (b.size() < n) {
     b.resize(n);
@@ -334,7 +532,149 @@ float * scratch(int slot, std::size_t n)
   return b.data();
 }
 
-/// `result` (rect.size(), CV_32F; may be a header on scratch memory) receives the NCC.
+#if defined(MANTIS_DETECTION_X86_DISPATCH)
+/// Largest kernel side of the fast correlation.
+constexpr int kMaxFastKernel = 11;
+
+/// dst(y, x) = sum over the kernel's nonzero coefficients c_k (row-major order) of
+/// c_k * src(y + i_k, x + j_k), accumulated from 0 by one fused multiply-add per coefficient --
+/// what cv::filter2D's AVX2/FMA code computes for each output (there: one 8-pixel vector and
+/// one accumulator at a time; here four vectors with four independent accumulators, so the
+/// FMA latency no longer bounds the loop, and only the valid positions).
+__attribute__((target("avx2,fma")))
+void correlate_avx2(const float * src, std::size_t src_step, int rows, int cols, const std::ptrdiff_t * offsets,
+  const float * coeffs, int nz, float * dst, std::size_t dst_step)
+{
+  for (int y = 0; y < rows; ++y) {
+    const float * s = src + static_cast<std::size_t>(y) * src_step;
+    float * d = dst + static_cast<std::size_t>(y) * dst_step;
+    int x = 0;
+    for (; x + 32 <= cols; x += 32) {
+      __m256 a0 = _mm256_setzero_ps();
+      __m256 a1 = _mm256_setzero_ps();
+      __m256 a2 = _mm256_setzero_ps();
+      __m256 a3 = _mm256_setzero_ps();
+      for (int k = 0; k < nz; ++k) {
+        const float * p = s + offsets[k] + x;
+        const __m256 f = _mm256_broadcast_ss(coeffs + k);
+        a0 = _mm256_fmadd_ps(_mm256_loadu_ps(p), f, a0);
+        a1 = _mm256_fmadd_ps(_mm256_loadu_ps(p + 8), f, a1);
+        a2 = _mm256_fmadd_ps(_mm256_loadu_ps(p + 16), f, a2);
+        a3 = _mm256_fmadd_ps(_mm256_loadu_ps(p + 24), f, a3);
+      }
+      _mm256_storeu_ps(d + x, a0);
+      _mm256_storeu_ps(d + x + 8, a1);
+      _mm256_storeu_ps(d + x + 16, a2);
+      _mm256_storeu_ps(d + x + 24, a3);
+    }
+    for (; x + 8 <= cols; x += 8) {
+      __m256 a0 = _mm256_setzero_ps();
+      for (int k = 0; k < nz; ++k) {
+        a0 = _mm256_fmadd_ps(_mm256_loadu_ps(s + offsets[k] + x), _mm256_broadcast_ss(coeffs + k), a0);
+      }
+      _mm256_storeu_ps(d + x, a0);
+    }
+    for (; x < cols; ++x) {
+      float a = 0.0f;
+      for (int k = 0; k < nz; ++k) {
+        a = std::fma(s[offsets[k] + x], coeffs[k], a);
+      }
+      d[x] = a;
+    }
+  }
+}
+#endif
+
+/// cv::filter2D of `src` with `kernel` (anchor at the top-left, BORDER_CONSTANT 0), valid part
+/// only: `dst` (CV_32F, src.rows - kernel.rows + 1 by src.cols - kernel.cols + 1, may be a header on
+/// scratch memory) gets dst(y, x) = sum_ij kernel(i, j) src(y + i, x + j).
+void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
+{
+#if defined(MANTIS_DETECTION_X86_DISPATCH)
+  // The fast path is taken only where it reproduces cv::filter2D bit for bit (OpenCV's direct
+  // AVX2/FMA code on a CPU with both; kernels up to 11 x 11, larger ones go to its DFT), checked
+  // once on random inputs of the sizes used here.
+  static const bool fast = [] {
+      if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+        return false;
+      }
+      cv::RNG rng(20261213);
+      for (int side = 3; side <= kMaxFastKernel; side += 2) {
+        for (const cv::Size out : {cv::Size(1, 1), cv::Size(7, 3), cv::Size(45, 6), cv::Size(301, 55)}) {
+          cv::Mat a(out.height + side - 1, out.width + side - 1, CV_32F);
+          rng.fill(a, cv::RNG::UNIFORM, -1.0, 1.0);
+          cv::Mat k(side, side, CV_32F);
+          rng.fill(k, cv::RNG::UNIFORM, -1.0, 1.0);
+          k.at<float>(side / 2, 1) = 0.0f;
+          cv::Mat ref;
+          cv::filter2D(a, ref, CV_32F, k, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
+          std::vector<std::ptrdiff_t> offsets;
+          std::vector<float> coeffs;
+          for (int i = 0; i < side; ++i) {
+            for (int j = 0; j < side; ++j) {
+              if (k.at<float>(i, j) != 0.0f) {
+                offsets.push_back(static_cast<std::ptrdiff_t>(i) * a.cols + j);
+                coeffs.push_back(k.at<float>(i, j));
+              }
+            }
+          }
+          cv::Mat mine(out, CV_32F);
+          correlate_avx2(a.ptr<float>(), a.cols, out.height, out.width, offsets.data(), coeffs.data(),
+            static_cast<int>(coeffs.size()), mine.ptr<float>(), mine.cols);
+          for (int y = 0; y < out.height; ++y) {
+            if (std::memcmp(mine.ptr<float>(y), ref.ptr<float>(y), sizeof(float) * static_cast<std::size_t>(out.width)) != 0) {
+              return false;
+            }
+          }
+        }
+      }
+      return true;
+    }();
+  if (fast && kernel.rows <= kMaxFastKernel && kernel.cols <= kMaxFastKernel) {
+    std::vector<std::ptrdiff_t> offsets;
+    std::vector<float> coeffs;
+    const std::size_t step = src.step1();
+    for (int i = 0; i < kernel.rows; ++i) {
+      for (int j = 0; j < kernel.cols; ++j) {
+        const float c = kernel.at<float>(i, j);
+        if (c != 0.0f) {
+          offsets.push_back(static_cast<std::ptrdiff_t>(i * step) + j);
+          coeffs.push_back(c);
+        }
+      }
+    }
+    correlate_avx2(src.ptr<float>(), step, dst.rows, dst.cols, offsets.data(), coeffs.data(),
+      static_cast<int>(coeffs.size()), dst.ptr<float>(), dst.step1());
+    return;
+  }
+#endif
+  cv::Mat full(src.size(), CV_32F, scratch(0, src.total()));
+  cv::filter2D(src, full, CV_32F, kernel, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
+  full(cv::Rect(0, 0, dst.cols, dst.rows)).copyTo(dst);
+}
+
+/// The NCC from the correlation `c` of the centred template with the image, per position:
+/// intensity / gradient c * inv_norm * inv_t clamped to [-1, 1]; depth (c - median * t_sum) *
+/// inv_norm * inv_t.
+MANTIS_AVX2_CLONES
+void finish_ncc_row(bool depth, const float * c, const double * inv, const double * median, double inv_t,
+  double t_sum, int n, float * r)
+{
+  if (!depth) {
+    for (int x = 0; x < n; ++x) {
+      r[x] = static_cast<float>(std::clamp(c[x] * inv[x] * inv_t, -1.0, 1.0));
+    }
+  } else {
+    for (int x = 0; x < n; ++x) {
+      r[x] = static_cast<float>((c[x] - median[x] * t_sum) * inv[x] * inv_t);
+    }
+  }
+}
+
+/// Raw NCC of `templ` at the template positions `rect` (inside norm.rect): correlation of the
+/// centred template with the image patch (direct filtering; no DFT for these small templates),
+/// then the size's normalisation. `result` (rect.size(), CV_32F; may be a header on scratch
+/// memory) receives the NCC.
 void ncc_rect(const ChannelPrep & prep, const SizeNorm & norm, const cv::Mat & templ, Channel channel,
   cv::Rect rect, cv::Mat & result)
 {
@@ -354,24 +694,14 @@ void ncc_rect(const ChannelPrep & prep, const SizeNorm & norm, const cv::Mat & t
   const double inv_t = 1.0 / t_norm;
   const double t_sum = cv::sum(t0)[0];
   const cv::Mat roi = prep.img(cv::Rect(rect.x, rect.y, rect.width + templ.cols - 1, rect.height + templ.rows - 1));
-  cv::Mat cross(roi.size(), CV_32F, scratch(0, roi.total()));
-  cv::filter2D(roi, cross, CV_32F, t0, cv::Point(0, 0), 0.0, cv::BORDER_CONSTANT);
+  cv::Mat cross(rect.size(), CV_32F, scratch(3, rect.area()));
+  correlate_valid(roi, t0, cross);
   const int dx = rect.x - norm.rect.x;
   const int dy = rect.y - norm.rect.y;
+  const bool depth = channel == Channel::kDepth;
   for (int y = 0; y < rect.height; ++y) {
-    float * r = result.ptr<float>(y);
-    const float * c = cross.ptr<float>(y);
-    const double * inv = norm.inv_norm.ptr<double>(y + dy) + dx;
-    if (channel != Channel::kDepth) {
-      for (int x = 0; x < rect.width; ++x) {
-        r[x] = static_cast<float>(std::clamp(c[x] * inv[x] * inv_t, -1.0, 1.0));
-      }
-    } else {
-      const double * m = norm.median.ptr<double>(y + dy) + dx;
-      for (int x = 0; x < rect.width; ++x) {
-        r[x] = static_cast<float>((c[x] - m[x] * t_sum) * inv[x] * inv_t);
-      }
-    }
+    finish_ncc_row(depth, cross.ptr<float>(y), norm.inv_norm.ptr<double>(y + dy) + dx,
+      depth ? norm.median.ptr<double>(y + dy) + dx : nullptr, inv_t, t_sum, rect.width, result.ptr<float>(y));
   }
 }
 
@@ -594,16 +924,22 @@ std::vector<float> window_features(const ChannelImages & channels, const PatchDi
 
 std::vector<float> ResponseEngine::window_features(const std::vector<cv::Point> & windows) const
 {
+  std::vector<float> out;
+  window_features(windows.data(), windows.size(), out);
+  return out;
+}
+
+void ResponseEngine::window_features(const cv::Point * windows, std::size_t n, std::vector<float> & out) const
+{
   const ChannelImages & channels = impl_->channels;
   const PatchDictionary & dict = impl_->dict;
-  const std::size_t n = windows.size();
-  std::vector<float> out(n * dict.entries.size(), 0.0f);
+  out.assign(n * dict.entries.size(), 0.0f);
   if (n == 0) {
-    return out;
+    return;
   }
-  cv::Rect region(windows.front(), cv::Size(1, 1));
-  for (const auto & w : windows) {
-    region |= cv::Rect(w, cv::Size(1, 1));
+  cv::Rect region(windows[0], cv::Size(1, 1));
+  for (std::size_t i = 0; i < n; ++i) {
+    region |= cv::Rect(windows[i], cv::Size(1, 1));
   }
   std::vector<cv::Rect> rects;
   for (const auto & e : dict.entries) {
@@ -623,7 +959,6 @@ std::vector<float> ResponseEngine::window_features(const std::vector<cv::Point> 
         col[i] = (x >= 0 && y >= 0 && x < m.cols && y < m.rows) ? m.at<float>(y, x) : 0.0f;
       }
     });
-  return out;
 }
 
 void sample_features(const std::vector<cv::Mat> & maps, const PatchDictionary & dict,

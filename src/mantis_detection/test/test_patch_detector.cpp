@@ -212,6 +212,51 @@ TEST_F(PatchDetectorTest, DetectPrunesExactlyTheWindowsThatFailPassesPruning)
   EXPECT_LT(expected_pruned, expected_windows);
 }
 
+TEST_F(PatchDetectorTest, PrefilterDecidesAsPassesPruningForAnySizeRange)
+{
+  // The prefilter decides the metric-size test from counts of samples under / above the size
+  // range's depth limits; with ranges that cut through the scene's depths (and a narrow surface
+  // band) it must still prune exactly the windows passes_pruning rejects.
+  const auto & s = (*test_)[1];
+  struct Range
+  {
+    double min_w, max_w, min_h, max_h, band;
+  };
+  for (const Range r : {Range{0.06, 0.09, 0.05, 0.12, 0.15}, Range{0.10, 0.14, 0.10, 0.14, 0.03},
+      Range{0.02, 0.05, 0.02, 0.05, 0.15}, Range{0.08, 0.081, 0.0, 1.0, 0.5}})
+  {
+    PatchDetectorParams q = det3d_->params();
+    q.pruning.min_width = r.min_w;
+    q.pruning.max_width = r.max_w;
+    q.pruning.min_height = r.min_h;
+    q.pruning.max_height = r.max_h;
+    q.pruning.surface_band = r.band;
+    const PatchDetector det = PatchDetector::with_params(*det3d_, q);
+    long long windows = 0;
+    long long pruned = 0;
+    for (double sc = q.max_scale; sc >= q.min_scale * (1.0 - 1e-9); sc /= q.scale_step) {
+      const cv::Size ls(static_cast<int>(std::lround(s.depth.cols * sc)), static_cast<int>(std::lround(s.depth.rows * sc)));
+      if (ls.width < q.window.width || ls.height < q.window.height) {
+        break;
+      }
+      cv::Mat ld;
+      cv::resize(s.depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+      const double sx = static_cast<double>(ls.width) / s.depth.cols;
+      for (int y = 0; y + q.window.height <= ls.height; y += q.stride) {
+        for (int x = 0; x + q.window.width <= ls.width; x += q.stride) {
+          ++windows;
+          pruned += det.passes_pruning(ld, cv::Rect(x, y, q.window.width, q.window.height), sx, s.fx, s.fy) ? 0 : 1;
+        }
+      }
+    }
+    DetectionStats st;
+    det.detect(s.image, s.depth, s.fx, s.fy, &st);
+    EXPECT_EQ(st.windows, windows) << "width " << r.min_w << ".." << r.max_w;
+    EXPECT_EQ(st.pruned, pruned) << "width " << r.min_w << ".." << r.max_w;
+    EXPECT_GT(pruned, 0);
+  }
+}
+
 TEST_F(PatchDetectorTest, ModelRoundTripsThroughYaml)
 {
   const auto & s = (*test_)[1];

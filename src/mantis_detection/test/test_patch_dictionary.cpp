@@ -24,6 +24,31 @@ cv::Mat random_image(int w, int h, std::uint64_t seed, float lo, float hi)
 }
 }  // namespace
 
+TEST(PatchDictionary, MedianFilterEqualsOpenCv)
+{
+  // median_filter_u8 replaces cv::medianBlur for the depth medians: the same values for every
+  // side (borders replicated), on noisy and on smooth images, and images smaller than the window.
+  cv::RNG rng(11);
+  for (int t = 0; t < 24; ++t) {
+    const int w = 1 + rng.uniform(0, 70);
+    const int h = 1 + rng.uniform(0, 50);
+    cv::Mat img(h, w, CV_8U);
+    rng.fill(img, cv::RNG::UNIFORM, t % 3 == 0 ? 0 : 100, t % 3 == 0 ? 256 : 112);
+    if (t % 3 == 2) {
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 2.0);
+    }
+    for (int side = 1; side <= 19; side += 2) {
+      cv::Mat expected;
+      cv::medianBlur(img, expected, side);
+      const cv::Mat got = median_filter_u8(img, side);
+      ASSERT_EQ(got.size(), img.size());
+      EXPECT_EQ(cv::countNonZero(got != expected), 0) << "side " << side << ", image " << w << "x" << h;
+    }
+  }
+  EXPECT_THROW(median_filter_u8(cv::Mat(4, 4, CV_8U), 4), std::invalid_argument);
+  EXPECT_THROW(median_filter_u8(cv::Mat(4, 4, CV_32F), 3), std::invalid_argument);
+}
+
 TEST(PatchDictionary, IntensityNccMatchesReference)
 {
   const cv::Mat img = random_image(64, 48, 7, 0.0f, 1.0f);

@@ -10,11 +10,12 @@
 //
 // Detection: an image pyramid (scales from max_scale down to min_scale by scale_step), every
 // window position at `stride`, candidate pruning from depth first (a per-level prefilter decides
-// most windows from an integral image of valid samples and min / max filters of depth, exactly
-// as passes_pruning would; the rest go through passes_pruning), then response maps per level
-// restricted to the surviving candidates' rows and columns, score = boosted sum (log-odds-like),
-// greedy NMS over all levels. Pruning, response maps and scoring run on cv::parallel_for_; the
-// output does not depend on the thread count (same input -> same detections, bit for bit).
+// most windows from integral images of sample counts -- valid, under / above the depths the
+// class's metric size allows -- and min / max filters of depth, exactly as passes_pruning would;
+// the rest go through passes_pruning), then response maps per level restricted to the surviving
+// candidates' rows and columns, score = boosted sum (log-odds-like), greedy NMS over all levels.
+// The levels run as parallel tasks (cv::parallel_for_, largest first); the output does not
+// depend on the thread count (same input -> same detections, bit for bit).
 #pragma once
 
 #include <cstdint>

@@ -14,6 +14,7 @@
 // time in reused per-thread buffers, with exactly the values of the whole-image maps.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -82,6 +83,13 @@ inline constexpr int kNeighbourhoodRadius = kNeighbourhood / 2;
 /// selection; slow, for checking).
 enum class DepthMedian { kQuantised, kExact };
 
+/// Median filter of an 8-bit image over side x side windows (side odd), borders replicated: the
+/// values of cv::medianBlur(src, dst, side). Along each row the median level is tracked from the
+/// previous pixel's (counts of the window's values under and at it, updated per column), which is
+/// about 3x faster than cv::medianBlur for sides 7..15 on smooth (depth) images; sides above 15
+/// go to cv::medianBlur.
+cv::Mat median_filter_u8(const cv::Mat & src, int side);
+
 /// Raw (not max-filtered) NCC map of one template over one channel image: element (y, x) is the
 /// score of the template placed with its top-left at (x, y); size (W - w + 1) x (H - h + 1).
 /// Intensity/gradient: TM_CCOEFF_NORMED (0 where the image patch is flat). Depth: median-subtracted
@@ -122,6 +130,9 @@ public:
   ResponseEngine & operator=(const ResponseEngine &) = delete;
   /// As the free window_features() on this engine's image.
   std::vector<float> window_features(const std::vector<cv::Point> & windows) const;
+  /// The same for the `n` windows at `windows`, into `out` (resized; a buffer kept by the caller
+  /// keeps its memory from call to call).
+  void window_features(const cv::Point * windows, std::size_t n, std::vector<float> & out) const;
 
   struct Impl;
 
