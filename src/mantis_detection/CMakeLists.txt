@@ -89,7 +89,7 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   mantis_add_gtest(test_scene_dataset test/test_scene_dataset.cpp LIBS mantis_detection opencv_imgcodecs)
   target_compile_definitions(test_scene_dataset PRIVATE
     MANTIS_DETECTION_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  mantis_add_gtest(test_model_set test/test_model_set.cpp LIBS mantis_detection TIMEOUT 200)
+  mantis_add_gtest(test_model_set test/test_model_set.cpp LIBS mantis_detection yaml-cpp TIMEOUT 300)
   mantis_add_gtest(test_cascade_detector test/test_cascade_detector.cpp LIBS mantis_detection TIMEOUT 200)
   # Regenerates the manifest's small scene set through sim + scanner + fusion (a few scenes).
   mantis_add_gtest(test_shipped_models test/test_shipped_models.cpp LIBS mantis_detection_simdata

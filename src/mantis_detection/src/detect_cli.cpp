@@ -214,23 +214,96 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// Training knobs shared by `train` and `eval --folds` (defaults: ModelTrainingParams's).
+struct TrainingKnobs
+{
+  int aspect_clusters = ModelTrainingParams{}.aspect_clusters.max_clusters;
+  int cross_fit_folds = ModelTrainingParams{}.cross_fit_folds;
+  int max_mining_scenes = ModelTrainingParams{}.max_mining_scenes;
+  double share_factor = ModelTrainingParams{}.aspect_clusters.share_factor;
+  int num_patches = ModelTrainingParams{}.num_patches;
+  int boost_rounds = ModelTrainingParams{}.boost_rounds;
+  int jitter_copies = ModelTrainingParams{}.jitter_copies;
+  int hard_negative_rounds = ModelTrainingParams{}.hard_negative_rounds;
+  int hard_negatives_per_image = ModelTrainingParams{}.hard_negatives_per_image;
+  bool include_truncated = !ModelTrainingParams{}.skip_truncated;
+  bool combined_uses_3d = ModelTrainingParams{}.combined_uses_patch_3d;
+};
+
+void add_knobs(CLI::App * app, TrainingKnobs & k)
+{
+  app->add_option("--aspect-clusters", k.aspect_clusters,
+    "most aspect sub-models per class (1 = one fixed-aspect window per class)")->capture_default_str()
+    ->check(CLI::PositiveNumber);
+  app->add_option("--cross-fit-folds", k.cross_fit_folds,
+    "folds of the cross-fitting of the patch calibrations, features_3d and combined (0 = fit on the training "
+    "scenes' own scores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--max-mining-scenes", k.max_mining_scenes,
+    "hard-negative mining looks at most at this many training scenes (0 = all)")->capture_default_str()
+    ->check(CLI::NonNegativeNumber);
+  app->add_option("--aspect-share", k.share_factor,
+    "a box also trains the sub-model of another aspect group within this aspect factor (1 = off)")
+    ->capture_default_str()->check(CLI::Range(1.0, 10.0));
+  app->add_option("--num-patches", k.num_patches, "initial dictionary patches per sub-model")->capture_default_str()
+    ->check(CLI::PositiveNumber);
+  app->add_option("--boost-rounds", k.boost_rounds, "Gentle Boost rounds")->capture_default_str()
+    ->check(CLI::PositiveNumber);
+  app->add_option("--jitter-copies", k.jitter_copies, "extra jittered positives per box")->capture_default_str()
+    ->check(CLI::NonNegativeNumber);
+  app->add_option("--hard-negative-rounds", k.hard_negative_rounds, "hard-negative mining rounds")
+    ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--hard-negatives-per-image", k.hard_negatives_per_image, "hard negatives per mined scene")
+    ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_flag("--include-truncated,!--skip-truncated", k.include_truncated,
+    "use labels truncated by the image border as positives too")->capture_default_str();
+  app->add_flag("!--combined-2d-only", k.combined_uses_3d,
+    "combined takes the patch_2d score and the 3-D features only (default: also the window's patch_3d score)");
+}
+
+/// Drops the first `skip` scenes, then keeps at most `max` (0 = all).
+void select_scenes(SceneDataset & ds, int skip, int max)
+{
+  const auto n = static_cast<int>(ds.scenes.size());
+  if (skip >= n) {
+    throw std::invalid_argument("--skip-scenes " + std::to_string(skip) + " leaves no scene (the dataset has " +
+      std::to_string(n) + ")");
+  }
+  ds.scenes.erase(ds.scenes.begin(), ds.scenes.begin() + skip);
+  if (max > 0 && static_cast<int>(ds.scenes.size()) > max) {
+    ds.scenes.resize(static_cast<std::size_t>(max));
+  }
+}
+
 struct TrainOptions
 {
   std::string dataset;
   std::string out;
   std::string classes = "mug,cup,stapler";
   std::uint64_t seed = 1;
+  int skip_scenes = 0;
   int max_scenes = 0;
+  TrainingKnobs knobs;
   std::string figures_definition;
   std::uint64_t figures_seed = 0;
   int figures_scenes = 0;
 };
 
-ModelTrainingParams training_params(const std::string & classes, std::uint64_t seed)
+ModelTrainingParams training_params(const std::string & classes, std::uint64_t seed, const TrainingKnobs & k)
 {
   ModelTrainingParams p;
   p.classes = split_list(classes);
   p.seed = seed;
+  p.aspect_clusters.max_clusters = k.aspect_clusters;
+  p.cross_fit_folds = k.cross_fit_folds;
+  p.max_mining_scenes = k.max_mining_scenes;
+  p.aspect_clusters.share_factor = k.share_factor;
+  p.num_patches = k.num_patches;
+  p.boost_rounds = k.boost_rounds;
+  p.jitter_copies = k.jitter_copies;
+  p.hard_negative_rounds = k.hard_negative_rounds;
+  p.hard_negatives_per_image = k.hard_negatives_per_image;
+  p.skip_truncated = !k.include_truncated;
+  p.combined_uses_patch_3d = k.combined_uses_3d;
   return p;
 }
 
@@ -252,22 +325,30 @@ int run_train(const TrainOptions & o, const std::string & cmd)
 {
   const auto t0 = std::chrono::steady_clock::now();
   SceneDataset ds = load_scene_dataset(o.dataset);
-  if (o.max_scenes > 0 && static_cast<int>(ds.scenes.size()) > o.max_scenes) {
-    ds.scenes.resize(static_cast<std::size_t>(o.max_scenes));
-  }
+  select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s; training...\n", ds.scenes.size(), o.dataset.c_str(),
     seconds_since(t0));
   std::vector<ClassTrainingLog> log;
-  ModelSet models = ModelSet::train(ds.scenes, training_params(o.classes, o.seed), &log);
+  ModelSet models = ModelSet::train(ds.scenes, training_params(o.classes, o.seed, o.knobs), &log);
   for (const auto & l : log) {
-    std::fprintf(stderr, "class %-8s %4d positives, %3d / %3d patches (2-D / 3-D), trained in %.1f s\n",
-      l.class_name.c_str(), l.positives, l.patches_2d, l.patches_3d, l.seconds);
+    std::string aspects;
+    for (const double a : l.sub_model_aspects) {
+      char t[16];
+      std::snprintf(t, sizeof(t), "%s%.2f", aspects.empty() ? "" : " ", a);
+      aspects += t;
+    }
+    std::fprintf(stderr, "class %-8s %4d positives, %3d / %3d patches (2-D / 3-D), %zu sub-model(s) of aspect %s, "
+      "trained in %.1f s\n", l.class_name.c_str(), l.positives, l.patches_2d, l.patches_3d, l.sub_model_aspects.size(),
+      aspects.c_str(), l.seconds);
   }
   auto & man = models.manifest();
   man.command = cmd;
   man.dataset = o.dataset;
   man.dataset_definition = ds.info.definition;
   if (!o.figures_definition.empty()) {
+    // The trained models are kept even if the figure scene set cannot be made.
+    models.save(o.out);
+    std::fprintf(stderr, "wrote %s (without figures yet)\n", o.out.c_str());
     DatasetDefinition def = load_dataset_definition(o.figures_definition);
     def.params.seed = o.figures_seed;
     def.params.scenes = o.figures_scenes;
@@ -309,7 +390,9 @@ struct EvalOptions
   std::string classes = "mug,cup,stapler";
   std::uint64_t seed = 1;
   bool cascades = true;
+  int skip_scenes = 0;
   int max_scenes = 0;
+  TrainingKnobs knobs;
 };
 
 int run_eval_dataset(const EvalOptions & o)
@@ -318,9 +401,7 @@ int run_eval_dataset(const EvalOptions & o)
   LoadOptions lo;
   lo.reflectance = o.cascades && o.models.empty();
   SceneDataset ds = load_scene_dataset(o.dataset, lo);
-  if (o.max_scenes > 0 && static_cast<int>(ds.scenes.size()) > o.max_scenes) {
-    ds.scenes.resize(static_cast<std::size_t>(o.max_scenes));
-  }
+  select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s\n", ds.scenes.size(), o.dataset.c_str(), seconds_since(t0));
   const auto classes = split_list(o.classes);
   std::map<std::string, std::vector<Detection>> dets;  // by detector
@@ -342,7 +423,7 @@ int run_eval_dataset(const EvalOptions & o)
         (static_cast<int>(i % static_cast<std::size_t>(o.folds)) == f ? test : train).push_back(ds.scenes[i]);
       }
       const auto tf = std::chrono::steady_clock::now();
-      const ModelSet models = ModelSet::train(train, training_params(o.classes, o.seed));
+      const ModelSet models = ModelSet::train(train, training_params(o.classes, o.seed, o.knobs));
       const double train_s = seconds_since(tf);
       for (const auto & det : ModelSet::detector_names()) {
         const auto d = detect_scenes(models, test, det);
@@ -428,7 +509,10 @@ int main(int argc, char ** argv)
   eval->add_option("--pr-out", eo.pr_out, "folder for precision-recall plots pr_CLASS.png (2-D vs 3-D)");
   eval->add_option("--classes", eo.classes, "comma-separated classes")->capture_default_str();
   eval->add_option("--seed", eo.seed, "training seed")->capture_default_str();
-  eval->add_option("--max-scenes", eo.max_scenes, "use only the first N scenes (0 = all)")->capture_default_str();
+  eval->add_option("--skip-scenes", eo.skip_scenes, "drop the first N scenes (e.g. a fixed split: train with "
+    "--max-scenes 100, evaluate with --skip-scenes 100)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  eval->add_option("--max-scenes", eo.max_scenes, "then use only the first N scenes (0 = all)")->capture_default_str();
+  add_knobs(eval, eo.knobs);
   bool no_cascades = false;
   eval->add_flag("--no-cascades", no_cascades, "skip the Haar cascades (cross-validation only)");
   eval->add_option("--name", name, "detector name used as key in the JSON output")->capture_default_str();
@@ -473,7 +557,11 @@ int main(int argc, char ** argv)
   train->add_option("--out", to.out, "model directory to write")->required();
   train->add_option("--classes", to.classes, "comma-separated classes")->capture_default_str();
   train->add_option("--seed", to.seed, "training seed")->capture_default_str();
-  train->add_option("--max-scenes", to.max_scenes, "train on the first N scenes only (0 = all)")->capture_default_str();
+  train->add_option("--skip-scenes", to.skip_scenes, "drop the first N scenes")->capture_default_str()
+    ->check(CLI::NonNegativeNumber);
+  train->add_option("--max-scenes", to.max_scenes, "then train on the first N scenes only (0 = all)")
+    ->capture_default_str();
+  add_knobs(train, to.knobs);
   auto * fd = train->add_option("--figures-definition", to.figures_definition,
     "dataset definition whose generator settings make the manifest's figure scene set")->check(CLI::ExistingFile);
   train->add_option("--figures-seed", to.figures_seed, "first seed of the figure scene set")->needs(fd);

@@ -22,8 +22,14 @@ namespace
 
 namespace fs = std::filesystem;
 
-constexpr const char * kManifestFormat = "mantis_detection_models/1";
-constexpr const char * kClassModelFormat = "mantis_detection_class_model/1";
+// Format 2: patch models hold a list of aspect sub-models and scores are calibrated log-odds;
+// format 1 files (one patch detector, raw boosted scores) still load.
+constexpr const char * kManifestFormat = "mantis_detection_models/2";
+constexpr const char * kManifestFormatV1 = "mantis_detection_models/1";
+constexpr const char * kClassModelFormat = "mantis_detection_class_model/2";
+constexpr const char * kClassModelFormatV1 = "mantis_detection_class_model/1";
+constexpr const char * kCalibratedScore = "calibrated_log_odds";
+constexpr const char * kRawScore = "raw_boosted";
 
 double sigmoid(double v)
 {
@@ -91,21 +97,22 @@ std::optional<Plane> support_plane(const cv::Mat & depth, const Box & b, const C
   return best;
 }
 
-struct ClassModel
+/// One aspect sub-model of a patch detector: the detector and its score calibration.
+struct SubModel
 {
-  std::string name;
-  PatchDetector patch_2d;
-  PatchDetector patch_3d;
-  PatchDetector candidates;            ///< patch_2d, detection-time params for candidate windows
-  LogisticRegression calib_2d;         ///< [score] -> P(object)
-  LogisticRegression calib_3d;
-  LogisticRegression features_3d;      ///< [3-D features]
-  LogisticRegression combined;         ///< [patch_2d score, 3-D features]
-  int candidates_per_image = 40;
-  bool has_2d = false;
-  bool has_3d = false;
-  bool has_f3d = false;
-  bool has_comb = false;
+  PatchDetector detector;
+  LogisticRegression calibration;      ///< [raw score] -> P(object)
+};
+
+/// A patch detector of one class (patch_2d or patch_3d): one or more aspect sub-models whose
+/// detections are merged by one NMS on their calibrated log-odds.
+struct PatchModel
+{
+  std::vector<SubModel> subs;
+  double nms_iou = 0.3;
+  int max_detections = 50;
+  /// Format-1 file: one sub-model, the reported score is the raw boosted score.
+  bool raw_scores = false;
 };
 
 PatchDetector candidate_detector(const PatchDetector & d2, int per_image)
@@ -123,6 +130,69 @@ Eigen::VectorXd one(double v)
   return x;
 }
 
+/// A sub-model's detections as ClassDetections with the model's score convention.
+void append_scored(const std::string & cls, const SubModel & sub, bool raw, const std::vector<Detection> & dets,
+  std::vector<ClassDetection> & out)
+{
+  for (const auto & x : dets) {
+    const double v = sub.calibration.decision(one(x.score));
+    out.push_back(ClassDetection{cls, x.box, sigmoid(v), raw ? x.score : v});
+  }
+}
+
+/// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
+std::vector<ClassDetection> run_patch_model(const std::string & cls, const PatchModel & pm,
+  const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections)
+{
+  std::vector<ClassDetection> all;
+  for (std::size_t j = 0; j < pm.subs.size(); ++j) {
+    append_scored(cls, pm.subs[j], pm.raw_scores,
+      detectors[j].detect(s.image, depth ? s.depth : cv::Mat(), s.intrinsics.fx, s.intrinsics.fy), all);
+  }
+  if (pm.subs.size() == 1) {  // already NMS'd; calibration keeps the order unless its weight is negative
+    std::stable_sort(all.begin(), all.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
+    return all;
+  }
+  return merge_detections(all, pm.nms_iou, max_detections);
+}
+
+std::vector<PatchDetector> detectors_of(const PatchModel & pm)
+{
+  std::vector<PatchDetector> out;
+  for (const auto & s : pm.subs) {
+    out.push_back(s.detector);
+  }
+  return out;
+}
+
+struct ClassModel
+{
+  std::string name;
+  PatchModel patch_2d;
+  PatchModel patch_3d;
+  std::vector<PatchDetector> det_2d;      ///< patch_2d sub-models' detectors
+  std::vector<PatchDetector> det_3d;
+  std::vector<PatchDetector> candidates;  ///< patch_2d sub-models, detection-time params for candidates
+  LogisticRegression features_3d;      ///< [3-D features]
+  LogisticRegression combined;         ///< [patch_2d candidate score, (patch_3d score,) 3-D features]
+  bool combined_uses_3d = false;       ///< combined's inputs include the window's patch_3d score
+  int candidates_per_image = 40;
+  bool has_2d = false;
+  bool has_3d = false;
+  bool has_f3d = false;
+  bool has_comb = false;
+
+  void prepare()
+  {
+    det_2d = detectors_of(patch_2d);
+    det_3d = detectors_of(patch_3d);
+    candidates.clear();
+    for (const auto & d : det_2d) {
+      candidates.push_back(candidate_detector(d, candidates_per_image));
+    }
+  }
+};
+
 void check_scene(const SceneInput & s, bool need_depth)
 {
   if (s.image.empty() || (s.image.type() != CV_8UC3 && s.image.type() != CV_8UC1)) {
@@ -136,16 +206,44 @@ void check_scene(const SceneInput & s, bool need_depth)
   }
 }
 
+/// 3-D features of a candidate window.
+Eigen::VectorXd window_features(const SceneInput & s, const Box & b)
+{
+  return compute_features3d(s.depth, b, s.intrinsics, s.floor, support_plane(s.depth, b, s.intrinsics, s.planes));
+}
+
+/// patch_3d score of a window: the best calibrated log-odds of the sub-models (`detectors`
+/// parallel to pm.subs) on the window's crop (no pruning).
+double window_score_3d(const PatchModel & pm, const std::vector<PatchDetector> & detectors, const SceneInput & s,
+  const Box & b)
+{
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < pm.subs.size(); ++g) {
+    best = std::max(best, pm.subs[g].calibration.decision(one(detectors[g].score_window(s.image, s.depth, b))));
+  }
+  return best;
+}
+
+/// [patch_2d score, patch_3d score, 3-D features...], combined's row when it uses patch_3d.
+Eigen::VectorXd combined_row(double score_2d, double score_3d, const Eigen::VectorXd & f)
+{
+  Eigen::VectorXd x(f.size() + 2);
+  x[0] = score_2d;
+  x[1] = score_3d;
+  x.tail(f.size()) = f;
+  return x;
+}
+
 /// Scores of candidate windows by a 3-D logistic model.
 std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d)
 {
-  const auto cands = m.candidates.detect(s.image, cv::Mat(), s.intrinsics.fx, s.intrinsics.fy);
+  const auto cands = run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image);
   std::vector<ClassDetection> out;
   for (const auto & c : cands) {
-    const auto f = compute_features3d(s.depth, c.box, s.intrinsics, s.floor,
-      support_plane(s.depth, c.box, s.intrinsics, s.planes));
+    const auto f = window_features(s, c.box);
     const LogisticRegression & lr = with_2d ? m.combined : m.features_3d;
-    const double v = lr.decision(with_2d ? combine_features(c.score, f) : f);
+    const double v = lr.decision(!with_2d ? f : m.combined_uses_3d ?
+      combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f) : combine_features(c.score, f));
     out.push_back(ClassDetection{m.name, c.box, sigmoid(v), v});
   }
   std::sort(out.begin(), out.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
@@ -184,6 +282,116 @@ bool matches_any(const Box & b, const std::vector<Box> & gt)
 
 }  // namespace
 
+void AspectClusteringParams::validate() const
+{
+  if (max_clusters < 1) {
+    throw std::invalid_argument("AspectClusteringParams.max_clusters must be >= 1");
+  }
+  if (!(max_spread > 1.0)) {
+    throw std::invalid_argument("AspectClusteringParams.max_spread must be > 1");
+  }
+  if (min_cluster_size < 1) {
+    throw std::invalid_argument("AspectClusteringParams.min_cluster_size must be >= 1");
+  }
+  if (!(share_factor >= 1.0)) {
+    throw std::invalid_argument("AspectClusteringParams.share_factor must be >= 1");
+  }
+}
+
+AspectClusters cluster_aspects(const std::vector<double> & aspects, const AspectClusteringParams & params)
+{
+  params.validate();
+  if (aspects.empty()) {
+    throw std::invalid_argument("cluster_aspects: no aspects");
+  }
+  std::vector<double> v;
+  for (std::size_t i = 0; i < aspects.size(); ++i) {
+    if (!(aspects[i] > 0.0) || !std::isfinite(aspects[i])) {
+      throw std::invalid_argument("cluster_aspects: aspect " + std::to_string(i) + " is not a positive number");
+    }
+    v.push_back(std::log(aspects[i]));
+  }
+  const double spread = percentile(v, 0.9) - percentile(v, 0.1);
+  int k = std::max(1, static_cast<int>(std::ceil(spread / std::log(params.max_spread) - 1e-9)));
+  k = std::min({k, params.max_clusters, std::max(1, static_cast<int>(v.size()) / params.min_cluster_size)});
+  for (;; --k) {
+    std::vector<double> c;
+    for (int j = 0; j < k; ++j) {
+      c.push_back(percentile(v, (j + 0.5) / k));
+    }
+    std::vector<int> a(v.size(), -1);
+    for (int it = 0; it < 1000; ++it) {
+      bool changed = false;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        int best = 0;
+        for (int j = 1; j < k; ++j) {
+          if (std::abs(v[i] - c[static_cast<std::size_t>(j)]) < std::abs(v[i] - c[static_cast<std::size_t>(best)])) {
+            best = j;
+          }
+        }
+        changed = changed || a[i] != best;
+        a[i] = best;
+      }
+      if (!changed) {
+        break;
+      }
+      std::vector<double> sum(static_cast<std::size_t>(k), 0.0);
+      std::vector<int> n(static_cast<std::size_t>(k), 0);
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        sum[static_cast<std::size_t>(a[i])] += v[i];
+        ++n[static_cast<std::size_t>(a[i])];
+      }
+      for (int j = 0; j < k; ++j) {
+        if (n[static_cast<std::size_t>(j)] > 0) {
+          c[static_cast<std::size_t>(j)] = sum[static_cast<std::size_t>(j)] / n[static_cast<std::size_t>(j)];
+        }
+      }
+    }
+    std::vector<std::vector<double>> members(static_cast<std::size_t>(k));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      members[static_cast<std::size_t>(a[i])].push_back(aspects[i]);
+    }
+    const bool small = std::any_of(members.begin(), members.end(), [&](const auto & m) {
+        return static_cast<int>(m.size()) < std::min(params.min_cluster_size, static_cast<int>(v.size()));
+      });
+    if (small && k > 1) {
+      continue;
+    }
+    // Centres start sorted and 1-D k-means keeps their order; empty groups are dropped.
+    AspectClusters out;
+    std::vector<int> remap(static_cast<std::size_t>(k), -1);
+    for (int j = 0; j < k; ++j) {
+      if (!members[static_cast<std::size_t>(j)].empty()) {
+        remap[static_cast<std::size_t>(j)] = static_cast<int>(out.centres.size());
+        out.centres.push_back(percentile(members[static_cast<std::size_t>(j)], 0.5));
+      }
+    }
+    for (const int x : a) {
+      out.assignment.push_back(remap[static_cast<std::size_t>(x)]);
+    }
+    return out;
+  }
+}
+
+std::vector<ClassDetection> merge_detections(const std::vector<ClassDetection> & detections, double nms_iou,
+  int max_detections)
+{
+  if (!(nms_iou >= 0.0 && nms_iou < 1.0) || max_detections < 1) {
+    throw std::invalid_argument("merge_detections: nms_iou must be in [0, 1) and max_detections >= 1");
+  }
+  std::vector<Box> boxes;
+  std::vector<double> scores;
+  for (const auto & d : detections) {
+    boxes.push_back(d.box);
+    scores.push_back(d.score);
+  }
+  std::vector<ClassDetection> out;
+  for (const std::size_t i : non_maximum_suppression(boxes, scores, nms_iou, static_cast<std::size_t>(max_detections))) {
+    out.push_back(detections[i]);
+  }
+  return out;
+}
+
 void ModelTrainingParams::validate() const
 {
   auto fail = [](const std::string & what) {
@@ -197,12 +405,17 @@ void ModelTrainingParams::validate() const
   }
   if (num_patches < 1 || boost_rounds < 1 || jitter_copies < 0 || negatives_per_image < 1 ||
     hard_negative_rounds < 0 || hard_negatives_per_image < 0 || stride < 1 || candidates_per_image < 1 ||
-    max_mining_scenes < 0 || max_calibration_scenes < 0)
+    max_mining_scenes < 0 || max_calibration_scenes < 0 || cross_fit_folds < 0)
   {
     fail("counts: num_patches, boost_rounds, negatives_per_image, stride, candidates_per_image >= 1; others >= 0");
   }
   if (!(scale_step > 1.0)) {
     fail("scale_step must be > 1");
+  }
+  try {
+    aspect_clusters.validate();
+  } catch (const std::invalid_argument & e) {
+    fail(std::string("aspect_clusters: ") + e.what());
   }
 }
 
@@ -273,13 +486,8 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
       if (three ? !m.has_3d : !m.has_2d) {
         throw std::invalid_argument("ModelSet::detect: class '" + m.name + "' has no " + detector + " model");
       }
-      const PatchDetector & pd = three ? m.patch_3d : m.patch_2d;
-      const LogisticRegression & cal = three ? m.calib_3d : m.calib_2d;
-      for (const auto & x : pd.detect(scene.image, three ? scene.depth : cv::Mat(), scene.intrinsics.fx,
-        scene.intrinsics.fy))
-      {
-        d.push_back(ClassDetection{m.name, x.box, cal.probability(one(x.score)), x.score});
-      }
+      d = run_patch_model(m.name, three ? m.patch_3d : m.patch_2d, three ? m.det_3d : m.det_2d, scene, three,
+        (three ? m.patch_3d : m.patch_2d).max_detections);
     } else {
       const bool comb = detector == "combined";
       if (comb ? !m.has_comb : !m.has_f3d) {
@@ -291,6 +499,221 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
   }
   return out;
 }
+
+namespace
+{
+
+/// A class's training labels, grouped by aspect.
+struct ClassLabels
+{
+  std::vector<std::vector<Box>> all;                 ///< per scene: every label of the class
+  std::vector<std::vector<std::vector<Box>>> pos;    ///< [group][scene]: the group's positives
+  std::vector<double> aspects;                       ///< per group: window aspect (median h / w)
+  std::vector<std::vector<double>> widths, metric_w, metric_h;  ///< per group
+};
+
+ClassLabels class_labels(const std::vector<SceneRecord> & scenes, const std::string & cls,
+  const ModelTrainingParams & params)
+{
+  struct Pos
+  {
+    std::size_t scene;
+    Box box;
+    double mw, mh;
+  };
+  std::vector<Pos> pos;
+  std::vector<double> aspects;
+  ClassLabels out;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const auto & s = scenes[i];
+    std::vector<Box> all;
+    for (const auto & l : s.labels) {
+      if (l.class_name != cls) {
+        continue;
+      }
+      all.push_back(l.box);
+      if (l.difficult || (params.skip_truncated && l.truncated) || !(l.box.w >= 4.0) || !(l.box.h >= 4.0)) {
+        continue;
+      }
+      const double z = median_depth(s.depth, l.box);
+      pos.push_back(Pos{i, l.box, std::isfinite(z) ? l.box.w * z / s.intrinsics.fx : std::nan(""),
+          std::isfinite(z) ? l.box.h * z / s.intrinsics.fy : std::nan("")});
+      aspects.push_back(l.box.h / l.box.w);
+    }
+    out.all.push_back(std::move(all));
+  }
+  if (pos.size() < 3) {
+    throw std::invalid_argument("ModelSet::train: class '" + cls + "' has " + std::to_string(pos.size()) +
+      " usable labels (need at least 3)");
+  }
+  const AspectClusters groups = cluster_aspects(aspects, params.aspect_clusters);
+  const std::size_t k = groups.centres.size();
+  out.pos.assign(k, std::vector<std::vector<Box>>(scenes.size()));
+  out.widths.assign(k, {});
+  out.metric_w.assign(k, {});
+  out.metric_h.assign(k, {});
+  std::vector<std::vector<double>> group_aspects(k);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    const auto g = static_cast<std::size_t>(groups.assignment[i]);
+    out.pos[g][pos[i].scene].push_back(pos[i].box);
+    out.widths[g].push_back(pos[i].box.w);
+    group_aspects[g].push_back(aspects[i]);
+    if (std::isfinite(pos[i].mw)) {
+      out.metric_w[g].push_back(pos[i].mw);
+      out.metric_h[g].push_back(pos[i].mh);
+    }
+  }
+  for (std::size_t g = 0; g < k; ++g) {
+    out.aspects.push_back(percentile(group_aspects[g], 0.5));
+  }
+  // Boxes near another group's window aspect train that group too (the scale and pruning ranges
+  // stay those of the group's own boxes).
+  const double share = std::log(params.aspect_clusters.share_factor);
+  if (share > 0.0 && k > 1) {
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      for (std::size_t g = 0; g < k; ++g) {
+        if (static_cast<int>(g) != groups.assignment[i] && std::abs(std::log(aspects[i] / out.aspects[g])) < share) {
+          out.pos[g][pos[i].scene].push_back(pos[i].box);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+/// Patch detector parameters of aspect group g (window, pyramid, pruning, seeds).
+PatchDetectorParams group_params(const ClassLabels & lab, std::size_t g, const std::string & cls,
+  const ModelTrainingParams & params, std::uint64_t seed, bool depth)
+{
+  PatchDetectorParams p;
+  p.class_name = cls;
+  const double aspect = std::clamp(lab.aspects[g], 0.4, 2.5);
+  const int ww = std::clamp(static_cast<int>(std::lround(std::sqrt(params.window_area / aspect))), 12, 48);
+  const int wh = std::clamp(static_cast<int>(std::lround(ww * aspect)), 12, 48);
+  p.window = cv::Size(ww, wh);
+  p.dictionary.num_patches = params.num_patches;
+  p.boost.rounds = params.boost_rounds;
+  p.jitter_copies = params.jitter_copies;
+  p.negatives_per_image = params.negatives_per_image;
+  p.hard_negative_rounds = params.hard_negative_rounds;
+  p.hard_negatives_per_image = params.hard_negatives_per_image;
+  p.max_mining_images = params.max_mining_scenes;
+  p.stride = params.stride;
+  p.scale_step = params.scale_step;
+  const auto & widths = lab.widths[g];
+  p.max_scale = std::min(1.5, ww / std::max(4.0, percentile(widths, 0.03)));
+  p.min_scale = std::min(p.max_scale, ww / percentile(widths, 0.97));
+  p.score_threshold = -1.5;
+  p.max_detections = 50;
+  // Group 0 keeps the seeds a single-model class always had.
+  const std::uint64_t sd = seed + 10 * static_cast<std::uint64_t>(g) + (depth ? 1 : 0);
+  p.seed = sd;
+  p.dictionary.seed = sd;
+  p.use_depth = depth;
+  if (!lab.metric_w[g].empty()) {
+    p.pruning.min_width = 0.8 * percentile(lab.metric_w[g], 0.02);
+    p.pruning.max_width = 1.25 * percentile(lab.metric_w[g], 0.98);
+    p.pruning.min_height = 0.8 * percentile(lab.metric_h[g], 0.02);
+    p.pruning.max_height = 1.25 * percentile(lab.metric_h[g], 0.98);
+  }
+  return p;
+}
+
+/// Trains one sub-model per aspect group on the scenes `idx` (positives: the group's boxes;
+/// every other label of the class is neither positive nor negative).
+std::vector<PatchDetector> train_groups(const std::vector<SceneRecord> & scenes, const std::vector<std::size_t> & idx,
+  const ClassLabels & lab, const std::string & cls, const ModelTrainingParams & params, std::uint64_t seed,
+  bool depth, int max_mining, int * positives, int * patches)
+{
+  std::vector<PatchDetector> out;
+  for (std::size_t g = 0; g < lab.pos.size(); ++g) {
+    std::vector<TrainingImage> images;
+    for (const std::size_t i : idx) {
+      TrainingImage ti;
+      ti.image = scenes[i].image;
+      ti.depth = scenes[i].depth;
+      ti.fx = scenes[i].intrinsics.fx;
+      ti.fy = scenes[i].intrinsics.fy;
+      ti.objects = lab.pos[g][i];
+      ti.ignore = lab.all[i];
+      images.push_back(std::move(ti));
+    }
+    PatchDetectorParams p = group_params(lab, g, cls, params, seed, depth);
+    p.max_mining_images = max_mining;
+    TrainingReport r;
+    out.push_back(PatchDetector::train(images, p, &r));
+    if (positives != nullptr) {
+      *positives += r.positives;
+    }
+    if (patches != nullptr) {
+      *patches += r.final_patches;
+    }
+  }
+  return out;
+}
+
+/// Raw detections of each sub-model on one scene.
+using SceneDetections = std::vector<std::vector<Detection>>;  // [sub-model]
+
+SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const SceneInput & in, bool depth)
+{
+  SceneDetections out;
+  for (const auto & d : dets) {
+    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy));
+  }
+  return out;
+}
+
+void fit_logistic(LogisticRegression & lr, const std::vector<Eigen::VectorXd> & rows, const std::vector<int> & y,
+  const std::string & cls, const std::string & what)
+{
+  if (rows.empty() || std::count(y.begin(), y.end(), 1) == 0 || std::count(y.begin(), y.end(), 0) == 0) {
+    throw std::invalid_argument("ModelSet::train: class '" + cls + "': " + what +
+      " calibration needs positive and negative training detections");
+  }
+  Eigen::MatrixXd x(static_cast<Eigen::Index>(rows.size()), rows.front().size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    x.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
+  }
+  lr.fit(x, y);
+}
+
+/// Per sub-model calibration from its detections above its threshold (positive: IoU > 0.5 with a
+/// label of the class).
+std::vector<LogisticRegression> calibrate_groups(const std::vector<PatchDetector> & dets,
+  const std::vector<SceneDetections> & found, const std::vector<std::size_t> & scene_of,
+  const ClassLabels & lab, const std::string & cls, const std::string & what)
+{
+  std::vector<LogisticRegression> out;
+  for (std::size_t g = 0; g < dets.size(); ++g) {
+    std::vector<Eigen::VectorXd> rows;
+    std::vector<int> y;
+    for (std::size_t j = 0; j < found.size(); ++j) {
+      for (const auto & d : found[j][g]) {
+        if (d.score > dets[g].params().score_threshold) {
+          rows.push_back(one(d.score));
+          y.push_back(matches_any(d.box, lab.all[scene_of[j]]) ? 1 : 0);
+        }
+      }
+    }
+    LogisticRegression lr;
+    fit_logistic(lr, rows, y, cls, what + (dets.size() > 1 ? " sub-model " + std::to_string(g) : ""));
+    out.push_back(std::move(lr));
+  }
+  return out;
+}
+
+std::vector<std::size_t> evenly_spaced(std::size_t n, int max_count)
+{
+  const std::size_t m = max_count > 0 ? std::min(n, static_cast<std::size_t>(max_count)) : n;
+  std::vector<std::size_t> out;
+  for (std::size_t j = 0; j < m; ++j) {
+    out.push_back(j * n / m);
+  }
+  return out;
+}
+
+}  // namespace
 
 ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params,
   std::vector<ClassTrainingLog> * log)
@@ -307,135 +730,107 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
   }
   ModelSet set;
   std::uint64_t class_seed = params.seed;
+  std::vector<std::size_t> every(scenes.size());
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    every[i] = i;
+  }
+  const std::vector<std::size_t> cal = evenly_spaced(scenes.size(), params.max_calibration_scenes);
+  const int folds = params.cross_fit_folds >= 2 && static_cast<int>(scenes.size()) >= 2 * params.cross_fit_folds ?
+    params.cross_fit_folds : 1;
   for (const auto & cls : params.classes) {
     const auto t0 = std::chrono::steady_clock::now();
     ClassModel m;
     m.name = cls;
     m.candidates_per_image = params.candidates_per_image;
-    // Training images with this class's usable boxes; statistics of the boxes.
-    std::vector<TrainingImage> images;
-    std::vector<std::vector<Box>> all_boxes;  // every label of the class, for matching
-    std::vector<double> aspects, widths, metric_w, metric_h;
-    for (const auto & s : scenes) {
-      TrainingImage ti{s.image, s.depth, s.intrinsics.fx, s.intrinsics.fy, {}};
-      std::vector<Box> all;
-      for (const auto & l : s.labels) {
-        if (l.class_name != cls) {
-          continue;
-        }
-        all.push_back(l.box);
-        if (l.difficult || (params.skip_truncated && l.truncated) || !(l.box.w >= 4.0) || !(l.box.h >= 4.0)) {
-          continue;
-        }
-        ti.objects.push_back(l.box);
-        aspects.push_back(l.box.h / l.box.w);
-        widths.push_back(l.box.w);
-        const double z = median_depth(s.depth, l.box);
-        if (std::isfinite(z)) {
-          metric_w.push_back(l.box.w * z / s.intrinsics.fx);
-          metric_h.push_back(l.box.h * z / s.intrinsics.fy);
-        }
-      }
-      images.push_back(std::move(ti));
-      all_boxes.push_back(std::move(all));
-    }
-    if (widths.size() < 3) {
-      throw std::invalid_argument("ModelSet::train: class '" + cls + "' has " + std::to_string(widths.size()) +
-        " usable labels (need at least 3)");
-    }
-    PatchDetectorParams p;
-    p.class_name = cls;
-    const double aspect = std::clamp(percentile(aspects, 0.5), 0.4, 2.5);
-    const int ww = std::clamp(static_cast<int>(std::lround(std::sqrt(params.window_area / aspect))), 12, 48);
-    const int wh = std::clamp(static_cast<int>(std::lround(ww * aspect)), 12, 48);
-    p.window = cv::Size(ww, wh);
-    p.dictionary.num_patches = params.num_patches;
-    p.dictionary.seed = class_seed;
-    p.boost.rounds = params.boost_rounds;
-    p.jitter_copies = params.jitter_copies;
-    p.negatives_per_image = params.negatives_per_image;
-    p.hard_negative_rounds = params.hard_negative_rounds;
-    p.hard_negatives_per_image = params.hard_negatives_per_image;
-    p.max_mining_images = params.max_mining_scenes;
-    p.stride = params.stride;
-    p.scale_step = params.scale_step;
-    p.max_scale = std::min(1.5, ww / std::max(4.0, percentile(widths, 0.03)));
-    p.min_scale = std::min(p.max_scale, ww / percentile(widths, 0.97));
-    p.score_threshold = -1.5;
-    p.max_detections = 50;
-    p.seed = class_seed;
-    p.pruning.min_width = 0.8 * percentile(metric_w, 0.02);
-    p.pruning.max_width = 1.25 * percentile(metric_w, 0.98);
-    p.pruning.min_height = 0.8 * percentile(metric_h, 0.02);
-    p.pruning.max_height = 1.25 * percentile(metric_h, 0.98);
-    TrainingReport r2;
-    TrainingReport r3;
-    p.use_depth = false;
-    m.patch_2d = PatchDetector::train(images, p, &r2);
-    p.use_depth = true;
-    p.seed = class_seed + 1;
-    p.dictionary.seed = class_seed + 1;
-    m.patch_3d = PatchDetector::train(images, p, &r3);
-    m.has_2d = m.has_3d = true;
-    m.candidates = candidate_detector(m.patch_2d, params.candidates_per_image);
+    const ClassLabels lab = class_labels(scenes, cls, params);
+    ClassTrainingLog lg;
+    lg.class_name = cls;
+    lg.sub_model_aspects = lab.aspects;
+    const auto d2 = train_groups(scenes, every, lab, cls, params, class_seed, false, params.max_mining_scenes,
+      &lg.positives, &lg.patches_2d);
+    const auto d3 = train_groups(scenes, every, lab, cls, params, class_seed, true, params.max_mining_scenes,
+      nullptr, &lg.patches_3d);
 
-    // Calibration of both patch detectors and the 3-D logistic models, from their detections on
-    // the training scenes (a detection is positive when IoU > 0.5 with a label of the class).
-    Eigen::MatrixXd s2(0, 1);
-    Eigen::MatrixXd s3(0, 1);
-    std::vector<int> y2, y3, yc;
-    std::vector<Eigen::VectorXd> f3, fc;
-    std::vector<double> v2, v3;
-    const std::size_t n_cal = params.max_calibration_scenes > 0 ?
-      std::min(scenes.size(), static_cast<std::size_t>(params.max_calibration_scenes)) : scenes.size();
-    for (std::size_t j = 0; j < n_cal; ++j) {
-      const std::size_t i = j * scenes.size() / n_cal;
-      const SceneInput in = scenes[i].input();
-      for (const auto & d : m.candidates.detect(in.image, cv::Mat(), in.intrinsics.fx, in.intrinsics.fy)) {
-        const int lab = matches_any(d.box, all_boxes[i]) ? 1 : 0;
-        const auto f = compute_features3d(in.depth, d.box, in.intrinsics, in.floor,
-          support_plane(in.depth, d.box, in.intrinsics, in.planes));
-        f3.push_back(f);
-        fc.push_back(combine_features(d.score, f));
-        yc.push_back(lab);
-        if (d.score > m.patch_2d.params().score_threshold) {
-          v2.push_back(d.score);
-          y2.push_back(lab);
+    // Detections on the calibration scenes for the calibrations and the logistic models: from
+    // sub-models trained on the other folds (cross-fitting), or from the final sub-models.
+    std::vector<SceneDetections> found2(cal.size());
+    std::vector<SceneDetections> found3(cal.size());
+    std::vector<std::vector<PatchDetector>> scorer3;  // per fold: patch_3d sub-models for window scores
+    std::vector<std::size_t> fold_of(cal.size(), 0);
+    auto collect = [&](const std::vector<PatchDetector> & dd2, const std::vector<PatchDetector> & dd3, int f) {
+        std::vector<PatchDetector> fc;
+        for (const auto & d : dd2) {
+          fc.push_back(candidate_detector(d, params.candidates_per_image));
         }
-      }
-      for (const auto & d : m.patch_3d.detect(in.image, in.depth, in.intrinsics.fx, in.intrinsics.fy)) {
-        v3.push_back(d.score);
-        y3.push_back(matches_any(d.box, all_boxes[i]) ? 1 : 0);
-      }
-    }
-    auto fit = [&cls](LogisticRegression & lr, const std::vector<Eigen::VectorXd> & rows, const std::vector<int> & y,
-      const char * what) {
-        if (rows.empty() || std::count(y.begin(), y.end(), 1) == 0 || std::count(y.begin(), y.end(), 0) == 0) {
-          throw std::invalid_argument("ModelSet::train: class '" + cls + "': " + what +
-            " calibration needs positive and negative training detections");
+        for (std::size_t j = 0; j < cal.size(); ++j) {
+          if (folds < 2 || static_cast<int>(cal[j] % static_cast<std::size_t>(folds)) == f) {
+            const SceneInput in = scenes[cal[j]].input();
+            found2[j] = detect_groups(fc, in, false);
+            found3[j] = detect_groups(dd3, in, true);
+            fold_of[j] = scorer3.size();
+          }
         }
-        Eigen::MatrixXd x(static_cast<Eigen::Index>(rows.size()), rows.front().size());
-        for (std::size_t k = 0; k < rows.size(); ++k) {
-          x.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
-        }
-        lr.fit(x, y);
+        scorer3.push_back(dd3);
       };
-    std::vector<Eigen::VectorXd> r2v, r3v;
-    for (double v : v2) {
-      r2v.push_back(one(v));
+    if (folds >= 2) {
+      for (int f = 0; f < folds; ++f) {
+        std::vector<std::size_t> train_idx;
+        for (std::size_t i = 0; i < scenes.size(); ++i) {
+          if (static_cast<int>(i % static_cast<std::size_t>(folds)) != f) {
+            train_idx.push_back(i);
+          }
+        }
+        const int mining = params.max_mining_scenes > 0 ?
+          std::max(1, params.max_mining_scenes * (folds - 1) / folds) : 0;
+        const std::uint64_t fs = class_seed + 100 * static_cast<std::uint64_t>(f + 1);
+        collect(train_groups(scenes, train_idx, lab, cls, params, fs, false, mining, nullptr, nullptr),
+          train_groups(scenes, train_idx, lab, cls, params, fs, true, mining, nullptr, nullptr), f);
+      }
+    } else {
+      collect(d2, d3, 0);
     }
-    for (double v : v3) {
-      r3v.push_back(one(v));
+    const auto cal2 = calibrate_groups(d2, found2, cal, lab, cls, "patch_2d");
+    const auto cal3 = calibrate_groups(d3, found3, cal, lab, cls, "patch_3d");
+    for (std::size_t g = 0; g < d2.size(); ++g) {
+      m.patch_2d.subs.push_back(SubModel{d2[g], cal2[g]});
+      m.patch_3d.subs.push_back(SubModel{d3[g], cal3[g]});
     }
-    fit(m.calib_2d, r2v, y2, "patch_2d");
-    fit(m.calib_3d, r3v, y3, "patch_3d");
-    fit(m.features_3d, f3, yc, "features_3d");
-    fit(m.combined, fc, yc, "combined");
+    m.patch_2d.max_detections = d2.front().params().max_detections;
+    m.patch_3d.max_detections = d3.front().params().max_detections;
+    m.patch_2d.nms_iou = d2.front().params().nms_iou;
+    m.patch_3d.nms_iou = d3.front().params().nms_iou;
+    m.has_2d = m.has_3d = true;
+    m.combined_uses_3d = params.combined_uses_patch_3d;
+    m.prepare();
+
+    // features_3d / combined: the merged candidates of the calibration scenes, rescored.
+    std::vector<int> yc;
+    std::vector<Eigen::VectorXd> f3, fc;
+    for (std::size_t j = 0; j < cal.size(); ++j) {
+      const SceneInput in = scenes[cal[j]].input();
+      std::vector<ClassDetection> all;
+      for (std::size_t g = 0; g < d2.size(); ++g) {
+        append_scored(cls, m.patch_2d.subs[g], false, found2[j][g], all);
+      }
+      if (d2.size() > 1) {
+        all = merge_detections(all, m.patch_2d.nms_iou, params.candidates_per_image);
+      }
+      for (const auto & c : all) {
+        const auto f = window_features(in, c.box);
+        f3.push_back(f);
+        fc.push_back(m.combined_uses_3d ?
+          combined_row(c.score, window_score_3d(m.patch_3d, scorer3[fold_of[j]], in, c.box), f) :
+          combine_features(c.score, f));
+        yc.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
+      }
+    }
+    fit_logistic(m.features_3d, f3, yc, cls, "features_3d");
+    fit_logistic(m.combined, fc, yc, cls, "combined");
     m.has_f3d = m.has_comb = true;
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    set.impl_->manifest.training_seconds[cls] = secs;
+    lg.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    set.impl_->manifest.training_seconds[cls] = lg.seconds;
     if (log != nullptr) {
-      log->push_back(ClassTrainingLog{cls, r2.positives, secs, r2.final_patches, r3.final_patches});
+      log->push_back(lg);
     }
     set.impl_->classes.push_back(std::move(m));
     class_seed += 1000;
@@ -499,16 +894,32 @@ void ModelSet::save(const std::string & dir) const
       e << YAML::Key << "class" << YAML::Value << m.name;
       e << YAML::Key << "detector" << YAML::Value << d;
       if (d == "patch_2d" || d == "patch_3d") {
-        const bool three = d == "patch_3d";
-        e << YAML::Key << "calibration" << YAML::Value << YAML::Load((three ? m.calib_3d : m.calib_2d).to_yaml());
-        e << YAML::Key << "patch_detector" << YAML::Value << YAML::Load((three ? m.patch_3d : m.patch_2d).to_yaml());
+        const PatchModel & pm = d == "patch_3d" ? m.patch_3d : m.patch_2d;
+        e << YAML::Key << "score" << YAML::Value << (pm.raw_scores ? kRawScore : kCalibratedScore);
+        e << YAML::Key << "merge" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "nms_iou" <<
+          YAML::Value << pm.nms_iou << YAML::Key << "max_detections" << YAML::Value << pm.max_detections <<
+          YAML::EndMap;
+        e << YAML::Key << "sub_models" << YAML::Value << YAML::BeginSeq;
+        for (const auto & sub : pm.subs) {
+          const cv::Size w = sub.detector.params().window;
+          e << YAML::BeginMap;
+          e << YAML::Key << "aspect" << YAML::Value << static_cast<double>(w.height) / w.width;
+          e << YAML::Key << "calibration" << YAML::Value << YAML::Load(sub.calibration.to_yaml());
+          e << YAML::Key << "patch_detector" << YAML::Value << YAML::Load(sub.detector.to_yaml());
+          e << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
       } else {
         e << YAML::Key << "candidates" << YAML::Value << YAML::BeginMap;
         e << YAML::Key << "detector" << YAML::Value << "patch_2d";
         e << YAML::Key << "per_image" << YAML::Value << m.candidates_per_image;
+        e << YAML::Key << "score" << YAML::Value << (m.patch_2d.raw_scores ? kRawScore : kCalibratedScore);
         e << YAML::EndMap;
-        e << YAML::Key << "features" << YAML::Value << (d == "combined" ?
-          "[patch_2d score, 3-D features]" : "[3-D features]");
+        e << YAML::Key << "features" << YAML::Value << (d != "combined" ? "[3-D features]" :
+          m.combined_uses_3d ? "[patch_2d score, patch_3d score, 3-D features]" : "[patch_2d score, 3-D features]");
+        if (d == "combined") {
+          e << YAML::Key << "uses_patch_3d" << YAML::Value << m.combined_uses_3d;
+        }
         e << YAML::Key << "logistic" << YAML::Value <<
           YAML::Load((d == "combined" ? m.combined : m.features_3d).to_yaml());
       }
@@ -534,8 +945,10 @@ ModelSet ModelSet::load(const std::string & dir)
       return n[key];
     };
   try {
-    if (need(root, "format", mpath, "top level").as<std::string>() != kManifestFormat) {
-      throw ModelFileError("'" + mpath + "': field 'format' must be " + std::string(kManifestFormat));
+    const std::string fmt = need(root, "format", mpath, "top level").as<std::string>();
+    if (fmt != kManifestFormat && fmt != kManifestFormatV1) {
+      throw ModelFileError("'" + mpath + "': field 'format' must be " + std::string(kManifestFormat) + " or " +
+        kManifestFormatV1);
     }
   } catch (const YAML::Exception &) {
     throw ModelFileError("'" + mpath + "': field 'format' must be a string");
@@ -594,6 +1007,7 @@ ModelSet ModelSet::load(const std::string & dir)
     }
     ClassModel m;
     m.name = cls;
+    std::vector<bool> candidate_raw;  // per features_3d / combined file
     for (const auto & det : detector_names()) {
       if (!entry[det]) {
         continue;  // a detector without a file is simply not available (has() says so)
@@ -612,26 +1026,66 @@ ModelSet ModelSet::load(const std::string & dir)
         throw ModelFileError("'" + path + "': not valid YAML: " + e.what());
       }
       try {
-        if (need(n, "format", path, "top level").as<std::string>() != kClassModelFormat ||
-          need(n, "class", path, "top level").as<std::string>() != cls ||
+        const std::string fmt = need(n, "format", path, "top level").as<std::string>();
+        const bool v1 = fmt == kClassModelFormatV1;
+        if ((fmt != kClassModelFormat && !v1) || need(n, "class", path, "top level").as<std::string>() != cls ||
           need(n, "detector", path, "top level").as<std::string>() != det)
         {
           throw ModelFileError("'" + path + "': fields 'format', 'class', 'detector' must be " +
-            std::string(kClassModelFormat) + ", " + cls + ", " + det);
+            std::string(kClassModelFormat) + " (or " + kClassModelFormatV1 + "), " + cls + ", " + det);
         }
+        // Score convention: format 1 files hold raw boosted scores; format 2 says which.
+        auto raw_score = [&](const YAML::Node & holder, const std::string & where) {
+            if (v1) {
+              return true;
+            }
+            const std::string sc = need(holder, "score", path, where).as<std::string>();
+            if (sc != kRawScore && sc != kCalibratedScore) {
+              throw ModelFileError("'" + path + "': field '" + (where == "top level" ? "" : where + ".") +
+                "score' must be " + kCalibratedScore + " or " + kRawScore);
+            }
+            return sc == kRawScore;
+          };
         if (det == "patch_2d" || det == "patch_3d") {
           const bool three = det == "patch_3d";
-          PatchDetector pd = PatchDetector::from_yaml(YAML::Dump(need(n, "patch_detector", path, "top level")));
-          if (pd.params().use_depth != three || pd.params().class_name != cls) {
-            throw ModelFileError("'" + path + "': field 'patch_detector.params': use_depth must be " +
-              std::string(three ? "true" : "false") + " and class_name " + cls);
+          PatchModel pm;
+          pm.raw_scores = raw_score(n, "top level");
+          auto read_sub = [&](const YAML::Node & node, const std::string & where) {
+              PatchDetector pd = PatchDetector::from_yaml(YAML::Dump(need(node, "patch_detector", path, where)));
+              if (pd.params().use_depth != three || pd.params().class_name != cls) {
+                throw ModelFileError("'" + path + "': field '" + where + "patch_detector.params': use_depth must be " +
+                  std::string(three ? "true" : "false") + " and class_name " + cls);
+              }
+              LogisticRegression cal = LogisticRegression::from_yaml(YAML::Dump(need(node, "calibration", path, where)));
+              if (cal.weights().size() != 1) {
+                throw ModelFileError("'" + path + "': field '" + where + "calibration' must have one weight");
+              }
+              pm.subs.push_back(SubModel{std::move(pd), std::move(cal)});
+            };
+          if (v1) {
+            read_sub(n, "");
+            pm.nms_iou = pm.subs.front().detector.params().nms_iou;
+            pm.max_detections = pm.subs.front().detector.params().max_detections;
+          } else {
+            const YAML::Node mg = need(n, "merge", path, "top level");
+            pm.nms_iou = need(mg, "nms_iou", path, "merge").as<double>();
+            pm.max_detections = need(mg, "max_detections", path, "merge").as<int>();
+            if (!(pm.nms_iou >= 0.0 && pm.nms_iou < 1.0) || pm.max_detections < 1) {
+              throw ModelFileError("'" + path + "': field 'merge': nms_iou must be in [0, 1), max_detections >= 1");
+            }
+            const YAML::Node subs = need(n, "sub_models", path, "top level");
+            if (!subs.IsSequence() || subs.size() == 0) {
+              throw ModelFileError("'" + path + "': field 'sub_models' must be a non-empty list");
+            }
+            for (std::size_t k = 0; k < subs.size(); ++k) {
+              read_sub(subs[k], "sub_models[" + std::to_string(k) + "].");
+            }
           }
-          LogisticRegression cal = LogisticRegression::from_yaml(YAML::Dump(need(n, "calibration", path, "top level")));
-          if (cal.weights().size() != 1) {
-            throw ModelFileError("'" + path + "': field 'calibration' must have one weight");
+          if (pm.raw_scores && pm.subs.size() != 1) {
+            throw ModelFileError("'" + path + "': field 'score': " + std::string(kRawScore) +
+              " needs exactly one sub-model (raw scores of several are not comparable)");
           }
-          (three ? m.patch_3d : m.patch_2d) = std::move(pd);
-          (three ? m.calib_3d : m.calib_2d) = std::move(cal);
+          (three ? m.patch_3d : m.patch_2d) = std::move(pm);
           (three ? m.has_3d : m.has_2d) = true;
         } else {
           const YAML::Node c = need(n, "candidates", path, "top level");
@@ -639,9 +1093,13 @@ ModelSet ModelSet::load(const std::string & dir)
           if (m.candidates_per_image < 1) {
             throw ModelFileError("'" + path + "': field 'candidates.per_image' must be >= 1");
           }
+          candidate_raw.push_back(raw_score(c, "candidates"));
           LogisticRegression lr = LogisticRegression::from_yaml(YAML::Dump(need(n, "logistic", path, "top level")));
           const bool comb = det == "combined";
-          const Eigen::Index want = kNumFeatures3d + (comb ? 1 : 0);
+          if (comb) {
+            m.combined_uses_3d = !v1 && need(n, "uses_patch_3d", path, "top level").as<bool>();
+          }
+          const Eigen::Index want = kNumFeatures3d + (comb ? (m.combined_uses_3d ? 2 : 1) : 0);
           if (lr.weights().size() != want) {
             throw ModelFileError("'" + path + "': field 'logistic.weights' must hold " + std::to_string(want) +
               " numbers");
@@ -659,9 +1117,16 @@ ModelSet ModelSet::load(const std::string & dir)
       throw ModelFileError("'" + mpath + "': class '" + cls +
         "': features_3d / combined need the patch_2d model (their candidate windows)");
     }
-    if (m.has_2d) {
-      m.candidates = candidate_detector(m.patch_2d, m.candidates_per_image);
+    if (m.has_comb && m.combined_uses_3d && !m.has_3d) {
+      throw ModelFileError("'" + mpath + "': class '" + cls + "': combined (uses_patch_3d) needs the patch_3d model");
     }
+    for (const bool raw : candidate_raw) {
+      if (m.has_2d && raw != m.patch_2d.raw_scores) {
+        throw ModelFileError("'" + mpath + "': class '" + cls + "': the candidates' score convention of features_3d / "
+          "combined (" + (raw ? kRawScore : kCalibratedScore) + ") differs from the patch_2d model's");
+      }
+    }
+    m.prepare();
     set.impl_->classes.push_back(std::move(m));
   }
   return set;

@@ -503,7 +503,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         continue;
       }
       const Box b{uni(0.0, w - bw), uni(0.0, h - bh), bw, bh};
-      if (max_iou(b, images[i].objects) > 0.3) {
+      if (max_iou(b, images[i].objects) > 0.3 || max_iou(b, images[i].ignore) > 0.3) {
         continue;
       }
       if (pruning && !det.passes_pruning(images[i].depth,
@@ -550,7 +550,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         if (added >= params.hard_negatives_per_image) {
           break;
         }
-        if (max_iou(d.box, images[i].objects) > 0.3) {
+        if (max_iou(d.box, images[i].objects) > 0.3 || max_iou(d.box, images[i].ignore) > 0.3) {
           continue;
         }
         append_features(x, crop_channels(grays[i], images[i].depth, d.box, win, pad, params.use_depth),

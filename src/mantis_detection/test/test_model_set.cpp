@@ -1,13 +1,17 @@
 // ModelSet on synthetic "mug versus picture of a mug" scenes: training every detector, the model
 // directory round trip (same detections after save / load), calibrated probabilities in [0, 1],
 // 3-D beating 2-D where only depth tells objects from pictures, and model-file errors naming the
-// file and field. Also the logistic model's YAML round trip.
+// file and field. Also the logistic model's YAML round trip, aspect clustering of training boxes,
+// merging of aspect sub-models' detections, a class with two aspect groups getting two
+// sub-models, and format-1 (single-model) files still loading.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "mantis_detection/model_set.hpp"
 #include "mantis_detection/scene_dataset.hpp"
@@ -182,4 +186,198 @@ TEST(LogisticYaml, RoundTrip)
   }
   EXPECT_THROW(LogisticRegression::from_yaml("format: mantis_logistic/1\nmean: [0]\nscale: [1]\n"),
     std::invalid_argument);
+}
+
+TEST(AspectClusters, TwoGroupsGiveTwoClusters)
+{
+  std::vector<double> a;
+  for (int i = 0; i < 20; ++i) {
+    a.push_back(0.5 + 0.01 * (i % 5));   // wide boxes
+    a.push_back(1.8 + 0.02 * (i % 5));   // tall boxes
+  }
+  AspectClusteringParams p;
+  p.max_clusters = 3;
+  p.min_cluster_size = 5;
+  const AspectClusters c = cluster_aspects(a, p);
+  ASSERT_EQ(c.centres.size(), 2u);
+  EXPECT_NEAR(c.centres[0], 0.52, 0.02);
+  EXPECT_NEAR(c.centres[1], 1.84, 0.03);
+  ASSERT_EQ(c.assignment.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(c.assignment[i], a[i] < 1.0 ? 0 : 1) << a[i];
+  }
+}
+
+TEST(AspectClusters, TightAspectsKeepOneAndLimitsHold)
+{
+  std::vector<double> tight;
+  for (int i = 0; i < 40; ++i) {
+    tight.push_back(1.0 + 0.01 * (i % 20));  // p90 / p10 < 1.6
+  }
+  AspectClusteringParams p;
+  EXPECT_EQ(cluster_aspects(tight, p).centres.size(), 1u);
+  std::vector<double> spread;
+  for (int i = 0; i < 60; ++i) {
+    spread.push_back(std::exp(-0.7 + 1.4 * i / 59.0));  // 0.5 .. 2.0, spread 4 -> three groups
+  }
+  EXPECT_EQ(cluster_aspects(spread, p).centres.size(), 3u);
+  p.max_clusters = 1;
+  EXPECT_EQ(cluster_aspects(spread, p).centres.size(), 1u);
+  p.max_clusters = 3;
+  p.min_cluster_size = 25;  // 60 boxes cannot fill three groups of 25
+  const AspectClusters two = cluster_aspects(spread, p);
+  ASSERT_EQ(two.centres.size(), 2u);
+  EXPECT_LT(two.centres[0], 1.0);
+  EXPECT_GT(two.centres[1], 1.0);
+  EXPECT_THROW(cluster_aspects({}, AspectClusteringParams{}), std::invalid_argument);
+  EXPECT_THROW(cluster_aspects({1.0, -1.0}, AspectClusteringParams{}), std::invalid_argument);
+  p.max_clusters = 0;
+  EXPECT_THROW(cluster_aspects(spread, p), std::invalid_argument);
+}
+
+TEST(MergeDetections, OverlappingSubModelDetectionsMergeIntoOne)
+{
+  // Sub-model A (wide window) and sub-model B (square window) both fire on one object; B also
+  // fires elsewhere. One NMS keeps the better of the overlapping pair and the separate one.
+  const ClassDetection a{"stapler", Box{100, 100, 60, 30}, 0.7, 0.85};
+  const ClassDetection b{"stapler", Box{104, 96, 50, 42}, 0.6, 0.41};
+  const ClassDetection c{"stapler", Box{300, 200, 40, 40}, 0.55, 0.2};
+  ASSERT_GT(iou(a.box, b.box), 0.3);
+  const auto merged = merge_detections({b, c, a}, 0.3, 10);
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_DOUBLE_EQ(merged[0].score, a.score);
+  EXPECT_DOUBLE_EQ(merged[0].box.w, 60.0);
+  EXPECT_DOUBLE_EQ(merged[1].score, c.score);
+  EXPECT_EQ(merge_detections({b, c, a}, 0.3, 1).size(), 1u);
+  EXPECT_EQ(merge_detections({b, a}, 0.9, 10).size(), 2u);  // below the IoU threshold: both kept
+  EXPECT_THROW(merge_detections({a}, 1.0, 10), std::invalid_argument);
+}
+
+namespace
+{
+
+int sub_models_in(const fs::path & file)
+{
+  return static_cast<int>(YAML::LoadFile(file.string())["sub_models"].size());
+}
+
+}  // namespace
+
+TEST_F(ModelSetTest, TwoAspectGroupsGetTwoSubModels)
+{
+  // The plain mug scenes have one aspect group. Relabel half the mugs with a box twice as wide
+  // (centred on the mug), giving a wide and a square group: two sub-models per patch detector.
+  const fs::path one_dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_one_group";
+  const fs::path two_dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_two_groups";
+  fs::remove_all(one_dir);
+  fs::remove_all(two_dir);
+  models_->save(one_dir.string());
+  EXPECT_EQ(sub_models_in(one_dir / "mug_patch_2d.yaml"), 1);
+  std::vector<SceneRecord> mixed = *train_;
+  int k = 0;
+  for (auto & s : mixed) {
+    for (auto & l : s.labels) {
+      if (k++ % 2 == 1) {
+        l.box = Box{l.box.x - l.box.w / 2.0, l.box.y, 2.0 * l.box.w, l.box.h};
+      }
+    }
+  }
+  ModelTrainingParams p = small_params();
+  p.aspect_clusters.min_cluster_size = 4;
+  std::vector<ClassTrainingLog> log;
+  const ModelSet two = ModelSet::train(mixed, p, &log);
+  ASSERT_EQ(log.size(), 1u);
+  ASSERT_EQ(log[0].sub_model_aspects.size(), 2u);
+  EXPECT_LT(log[0].sub_model_aspects[0], 0.75 * log[0].sub_model_aspects[1]);
+  two.save(two_dir.string());
+  EXPECT_EQ(sub_models_in(two_dir / "mug_patch_2d.yaml"), 2);
+  EXPECT_EQ(sub_models_in(two_dir / "mug_patch_3d.yaml"), 2);
+  const ModelSet loaded = ModelSet::load(two_dir.string());
+  const auto a = two.detect((*test_)[0].input(), "patch_3d");
+  const auto b = loaded.detect((*test_)[0].input(), "patch_3d");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  // Merged: no two kept detections overlap above the NMS threshold, best first.
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i].score, b[i].score, 1e-6);
+    for (std::size_t j = 0; j < i; ++j) {
+      EXPECT_LE(iou(a[i].box, a[j].box), 0.3 + 1e-9);
+      EXPECT_GE(a[j].score, a[i].score);
+    }
+  }
+}
+
+TEST_F(ModelSetTest, FormatOneFilesStillLoad)
+{
+  // Rewrite a saved model directory into format 1 (one patch detector per file at top level, raw
+  // boosted scores): it loads, and patch_2d gives the same boxes and probabilities with the raw
+  // scores the sub-model's calibration maps to those probabilities.
+  const fs::path dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_format1";
+  fs::remove_all(dir);
+  ModelTrainingParams p = small_params();
+  p.combined_uses_patch_3d = false;  // format 1 knew combined = [patch_2d score, 3-D features] only
+  const ModelSet current = ModelSet::train(*train_, p);
+  current.save(dir.string());
+  YAML::Node man = YAML::LoadFile((dir / "manifest.yaml").string());
+  man["format"] = "mantis_detection_models/1";
+  std::ofstream((dir / "manifest.yaml").string()) << YAML::Dump(man) << "\n";
+  for (const auto & d : ModelSet::detector_names()) {
+    const fs::path f = dir / ("mug_" + d + ".yaml");
+    YAML::Node n = YAML::LoadFile(f.string());
+    YAML::Node v1;
+    v1["format"] = "mantis_detection_class_model/1";
+    v1["class"] = "mug";
+    v1["detector"] = d;
+    if (n["sub_models"]) {
+      ASSERT_EQ(n["sub_models"].size(), 1u);
+      v1["calibration"] = n["sub_models"][0]["calibration"];
+      v1["patch_detector"] = n["sub_models"][0]["patch_detector"];
+    } else {
+      YAML::Node c;
+      c["detector"] = "patch_2d";
+      c["per_image"] = n["candidates"]["per_image"];
+      v1["candidates"] = c;
+      v1["features"] = n["features"];
+      v1["logistic"] = n["logistic"];
+    }
+    std::ofstream(f.string()) << YAML::Dump(v1) << "\n";
+  }
+  const ModelSet old = ModelSet::load(dir.string());
+  for (const auto & d : ModelSet::detector_names()) {
+    EXPECT_TRUE(old.has(d)) << d;
+    EXPECT_NO_THROW(old.detect((*test_)[2].input(), d)) << d;
+  }
+  auto by_position = [](std::vector<ClassDetection> v) {
+      std::sort(v.begin(), v.end(), [](const auto & u, const auto & w) {
+          return std::tie(u.box.x, u.box.y, u.box.w) < std::tie(w.box.x, w.box.y, w.box.w);
+        });
+      return v;
+    };
+  // Same windows; the order may differ (format 2 ranks by calibrated log-odds).
+  const auto a = by_position(current.detect((*test_)[2].input(), "patch_2d"));
+  const auto b = by_position(old.detect((*test_)[2].input(), "patch_2d"));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 2u);
+  bool raw_differs = false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i].box.x, b[i].box.x, 1e-9);
+    EXPECT_NEAR(a[i].probability, b[i].probability, 1e-9);
+    raw_differs = raw_differs || std::abs(a[i].score - b[i].score) > 1e-6;
+  }
+  EXPECT_TRUE(raw_differs) << "format 1 reports raw boosted scores, format 2 calibrated log-odds";
+  // A raw-score file with two sub-models is refused, naming the field.
+  const fs::path bad = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_bad_raw";
+  fs::remove_all(bad);
+  models_->save(bad.string());
+  YAML::Node n = YAML::LoadFile((bad / "mug_patch_2d.yaml").string());
+  n["sub_models"].push_back(YAML::Clone(n["sub_models"][0]));
+  n["score"] = "raw_boosted";
+  std::ofstream((bad / "mug_patch_2d.yaml").string()) << YAML::Dump(n) << "\n";
+  try {
+    ModelSet::load(bad.string());
+    ADD_FAILURE() << "raw scores with two sub-models must be refused";
+  } catch (const ModelFileError & e) {
+    EXPECT_NE(std::string(e.what()).find("'score'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mug_patch_2d.yaml"), std::string::npos) << e.what();
+  }
 }

@@ -30,7 +30,7 @@ std::vector<TrainingImage> to_training(const std::vector<SyntheticScene> & scene
 {
   std::vector<TrainingImage> t;
   for (const auto & s : scenes) {
-    t.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs});
+    t.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs, {}});
   }
   return t;
 }

@@ -8,11 +8,14 @@
 //
 // Model directory layout: `manifest.yaml` (format version, classes, for each class and detector
 // the model file name, plus provenance: command, seed, dataset definition, evaluation figures)
-// and one YAML file per (class, detector). Detector names are those of `mantis detect eval`:
+// and one YAML file per (class, detector); a patch detector's file holds one or more aspect
+// sub-models (DATASET_FORMAT.md, format 2; format 1 files still load). Detector names are those
+// of `mantis detect eval`:
 //   patch_2d     patch dictionary + Gentle Boost on intensity and gradient (vision only)
 //   patch_3d     the same with the depth channel and depth-based candidate pruning
 //   features_3d  3-D features of each patch_2d candidate window, logistic regression
-//   combined     patch_2d log-odds combined with the 3-D features by logistic regression
+//   combined     patch_2d log-odds combined with the 3-D features (and by default the window's
+//                patch_3d log-odds) by logistic regression
 #pragma once
 
 #include <cstdint>
@@ -59,13 +62,65 @@ struct ClassDetection
 
 struct SceneRecord;  // scene_dataset.hpp
 
-/// Training of a model set (`mantis detect train`): per class, the patch detectors' window follows
-/// the class's median box aspect, the pyramid scales its box-width range and the depth pruning its
-/// metric-size range (all measured on the training labels).
+/// Aspect groups of a class's training boxes (aspect = height / width). A class whose boxes lie at
+/// any yaw (staplers: 0.5 .. 1.9) gets one patch detector per group, each with its own window
+/// shape; a class whose aspects are tight keeps one.
+struct AspectClusteringParams
+{
+  int max_clusters = 3;            ///< 1 = always one group
+  /// Groups wanted: ceil(log(p90 / p10) / log(max_spread)) of the aspects' 10th / 90th
+  /// percentiles (so a spread below max_spread keeps one group), at most max_clusters.
+  double max_spread = 1.6;
+  /// Fewer groups while some group would hold fewer boxes than this.
+  int min_cluster_size = 12;
+  /// Training (ModelSet::train): a box also trains the sub-model of another group whose window
+  /// aspect is within this factor of its own aspect (1 = each box trains its own group only).
+  double share_factor = 1.0;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+struct AspectClusters
+{
+  std::vector<double> centres;     ///< median aspect of each group, ascending
+  std::vector<int> assignment;     ///< group of each input aspect (index into centres)
+};
+
+/// 1-D k-means on log aspect (deterministic: centres start at the quantiles (j + 0.5) / k, then
+/// alternate assignment and mean until nothing changes). Throws std::invalid_argument for an
+/// empty list or a non-positive aspect.
+AspectClusters cluster_aspects(const std::vector<double> & aspects, const AspectClusteringParams & params);
+
+/// Merges one class's detections from several sub-models (scores already comparable, e.g. each
+/// sub-model's calibrated log-odds): one greedy NMS (IoU > nms_iou suppressed) over all of them,
+/// best first, at most max_detections.
+std::vector<ClassDetection> merge_detections(const std::vector<ClassDetection> & detections, double nms_iou,
+  int max_detections);
+
+/// Training of a model set (`mantis detect train`): per class, the positive boxes are grouped by
+/// aspect (cluster_aspects); per group, a patch_2d and a patch_3d sub-model are trained whose
+/// window follows the group's median box aspect, pyramid scales its box-width range and depth
+/// pruning its metric-size range (all measured on the group's training labels). Each sub-model
+/// gets a logistic calibration of its score; detection runs every sub-model and merges their
+/// calibrated detections with one NMS per class (merge_detections). features_3d / combined
+/// rescore the merged patch_2d candidates; with cross_fit_folds >= 2 their logistic models and
+/// the sub-models' calibrations are fitted on out-of-fold scores (patch_2d / patch_3d sub-models
+/// trained on the other folds of the training scenes), not on scores of scenes the detector was
+/// trained on.
 struct ModelTrainingParams
 {
   std::vector<std::string> classes{"mug", "cup", "stapler"};
   std::uint64_t seed = 1;
+  AspectClusteringParams aspect_clusters;
+  /// Folds of the cross-fitting of the patch calibrations, features_3d and combined (0 or 1 = fit
+  /// on the training scenes' own scores; also off with fewer than 2 training scenes per fold).
+  /// Scene i is in fold i mod folds; each fold's candidates come from patch_2d sub-models trained
+  /// on the other folds (mining on max_mining_scenes * (folds - 1) / folds scenes).
+  int cross_fit_folds = 2;
+  /// combined's logistic model also takes each candidate window's patch_3d score (the best
+  /// calibrated log-odds of the patch_3d sub-models on the window); false = patch_2d score and
+  /// 3-D features only.
+  bool combined_uses_patch_3d = true;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
   int num_patches = 80;
   int boost_rounds = 80;
@@ -120,10 +175,11 @@ struct ModelManifest
 struct ClassTrainingLog
 {
   std::string class_name;
-  int positives = 0;
+  int positives = 0;                   ///< training windows (with jitter), all sub-models
   double seconds = 0.0;
-  int patches_2d = 0;
+  int patches_2d = 0;                  ///< all sub-models
   int patches_3d = 0;
+  std::vector<double> sub_model_aspects;  ///< window aspect (h / w) of each sub-model
 };
 
 class ModelSet

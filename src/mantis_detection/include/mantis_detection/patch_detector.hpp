@@ -84,6 +84,9 @@ struct TrainingImage
   double fx = 0.0;             ///< focal lengths in pixels (required for depth pruning)
   double fy = 0.0;
   std::vector<Box> objects;    ///< boxes of the detector's class
+  /// Boxes that are neither positives nor negatives (e.g. the class's labels of another aspect
+  /// group, truncated or difficult ones): no random or hard negative overlaps them (IoU > 0.3).
+  std::vector<Box> ignore;
 };
 
 struct TrainingReport
