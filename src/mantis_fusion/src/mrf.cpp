@@ -958,9 +958,9 @@ struct MrfSolver::Impl {
       initialise();
       tgv.v1.clear();
     }
-    Level& lv = levels[0];
     std::vector<float> scratch;
     if (use_tgv) {
+      Level& lv = levels[0];
       const long warm = params.tgv_warm_start_iterations;
       while (!out_of_budget()) {
         if (tgv.v1.empty()) {
@@ -996,34 +996,8 @@ struct MrfSolver::Impl {
       seconds_total = elapsed_total();
       return status();
     }
-    // The pipeline's default path: the IRLS loop written out here (as before the TGV model existed), so
-    // its code and timing stay as they were.
-    while (!converged && !out_of_budget()) {
-      lv.x_prev = lv.x;
-      reweight(lv);
-      const int done = conjugate_gradient(lv, params.cg_iterations_per_reweight, true);
-      if (done == 0 && !out_of_budget()) {  // residual vanished: the quadratic is solved exactly
-        converged = true;
-        break;
-      }
-      cg_total += done;
-      ++outer_total;
-      const double e = level_energy(lv, lv.x.data(), scratch);
-      if (e > energy_now) {
-        // Only floating-point rounding can raise the energy of an MM step: keep the better iterate.
-        lv.x.swap(lv.x_prev);
-        converged = true;
-      } else {
-        const double decrease = energy_now - e;
-        energy_now = e;
-        // A step cut short by the budget is not evidence of convergence.
-        if (done == params.cg_iterations_per_reweight &&
-            decrease <= params.convergence_tolerance * std::max(std::abs(e), 1e-300)) {
-          converged = true;
-        }
-      }
-      traces.push_back(MrfTrace{elapsed_total(), cg_total, energy_now});
-    }
+    // The pipeline's default path: IRLS of the second-order model until convergence or the budget.
+    while (!converged && !out_of_budget()) irls_step(params.cg_iterations_per_reweight, scratch);
     seconds_total = elapsed_total();
     return status();
   }
