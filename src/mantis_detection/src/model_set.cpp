@@ -241,9 +241,14 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
   std::vector<ClassDetection> out;
   for (const auto & c : cands) {
     const auto f = window_features(s, c.box);
-    const LogisticRegression & lr = with_2d ? m.combined : m.features_3d;
-    const double v = lr.decision(!with_2d ? f : m.combined_uses_3d ?
-      combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f) : combine_features(c.score, f));
+    double v = 0.0;
+    if (!with_2d) {
+      v = m.features_3d.decision(f);
+    } else if (m.combined_uses_3d) {
+      v = m.combined.decision(combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f));
+    } else {
+      v = m.combined.decision(combine_features(c.score, f));
+    }
     out.push_back(ClassDetection{m.name, c.box, sigmoid(v), v});
   }
   std::sort(out.begin(), out.end(), [](const auto & a, const auto & b) {return a.score > b.score;});

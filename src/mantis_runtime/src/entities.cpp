@@ -169,12 +169,10 @@ void SubscriptionBase::execute() {
   // Deserialised straight from the middleware's copy of the sample (no
   // intermediate buffer). Several samples may wait behind one notification,
   // so after a take the subscription stays ready until a take finds none.
-  const bool took = reader_->take_in_place(
-      [this](const std::uint8_t* data, std::size_t size, const rmw::SampleInfo& info) {
-        dds_ready_.store(true);
-        dispatch_bytes(data, size, to_info(info));
-      });
-  (void)took;
+  reader_->take_in_place([this](const std::uint8_t* data, std::size_t size, const rmw::SampleInfo& info) {
+    dds_ready_.store(true);
+    dispatch_bytes(data, size, to_info(info));
+  });
 }
 
 void SubscriptionBase::report_bad_sample(const std::string& error) {
