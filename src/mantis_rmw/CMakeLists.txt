@@ -48,7 +48,8 @@ mantis_install_verb(mantis-security)
 # ---- Cyclone DDS plugin, loaded with dlopen ----
 add_library(mantis_rmw_cyclonedds MODULE
   src/cyclonedds/cyclonedds.cpp
-  src/cyclonedds/opaque_type.cpp)
+  src/cyclonedds/opaque_type.cpp
+  src/cyclonedds/sample_buffer.cpp)
 mantis_target_defaults(mantis_rmw_cyclonedds)
 set_target_properties(mantis_rmw_cyclonedds PROPERTIES
   CXX_VISIBILITY_PRESET hidden
@@ -120,6 +121,9 @@ if(BUILD_TESTING)
   mantis_add_gtest(test_qos test/test_qos.cpp LIBS mantis_rmw TIMEOUT 30)
   mantis_add_gtest(test_gid test/test_gid.cpp LIBS mantis_rmw TIMEOUT 30)
   mantis_add_gtest(test_loader test/test_loader.cpp LIBS mantis_rmw TIMEOUT 60)
+  # The Cyclone plugin's sample-buffer allocator, compiled in (the plugin is a MODULE).
+  mantis_add_gtest(test_sample_buffer test/test_sample_buffer.cpp src/cyclonedds/sample_buffer.cpp TIMEOUT 30)
+  target_include_directories(test_sample_buffer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/cyclonedds)
   add_executable(mantis_rmw_test_peer test/test_peer.cpp test/test_support.cpp)
   mantis_target_defaults(mantis_rmw_test_peer)
   target_link_libraries(mantis_rmw_test_peer PRIVATE mantis_rmw)

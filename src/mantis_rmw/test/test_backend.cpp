@@ -4,6 +4,7 @@
 // since a process can load only one middleware.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <optional>
 #include <chrono>
@@ -80,6 +81,50 @@ TEST_F(BackendTest, EightMegabyteSampleArrivesByteIdentical) {
   ASSERT_TRUE(take_one(*reader, s, 10s));
   ASSERT_EQ(s.data.size(), payload.size());
   EXPECT_TRUE(s.data == payload);
+}
+
+// Successive large samples of a few sizes, written in place and taken in
+// place while older ones may still be held for retransmission: the plugin
+// reuses freed large buffers (Cyclone plugin), so every sample must arrive
+// with its own bytes, never a previous sample's, across participants and to
+// a reader in the writer's own participant.
+TEST_F(BackendTest, SuccessiveLargeSamplesArriveWithTheirOwnBytes) {
+  const std::string topic = unique_topic("large_reuse");
+  QosProfile qos = QosProfile::default_profile();
+  qos.depth = 2;
+  auto remote = b_->create_reader(topic, kType, qos);
+  auto local = a_->create_reader(topic, kType, qos);
+  auto writer = a_->create_writer(topic, kType, qos);
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 2; }, 5s));
+  const std::size_t sizes[] = {8 * 1024 * 1024, 3 * 1024 * 1024 + 2, 8 * 1024 * 1024, 1024 * 1024,
+                               8 * 1024 * 1024 - 3, 3 * 1024 * 1024 + 2};
+  int i = 0;
+  for (const std::size_t size : sizes) {
+    SCOPED_TRACE(size);
+    const auto payload = make_payload(size, static_cast<std::uint8_t>(40 + i++));
+    ASSERT_TRUE(writer
+                    ->write_in_place(size,
+                                     [&](std::uint8_t* dst) {
+                                       std::copy(payload.begin(), payload.end(), dst);
+                                       return Status::success();
+                                     })
+                    .ok());
+    for (Reader* r : {remote.get(), local.get()}) {
+      bool same = false;
+      std::size_t got_size = 0;
+      ASSERT_TRUE(wait_until(
+          [&] {
+            return r->take_in_place([&](const std::uint8_t* data, std::size_t n, const SampleInfo&) {
+              got_size = n;
+              const auto expected = test::as_transmitted(payload);
+              same = n == expected.size() && std::equal(expected.begin(), expected.end(), data);
+            });
+          },
+          20s));
+      EXPECT_EQ(got_size, test::as_transmitted(payload).size());
+      EXPECT_TRUE(same);
+    }
+  }
 }
 
 // write_in_place/take_in_place carry the same bytes and metadata as

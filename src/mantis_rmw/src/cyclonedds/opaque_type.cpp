@@ -29,7 +29,7 @@ OpaqueSerdata* make_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, st
     return nullptr;
   }
   const std::size_t padded = align4(size);
-  d->bytes.reset(new (std::nothrow) std::uint8_t[padded == 0 ? 4 : padded]);
+  d->bytes = allocate_sample_buffer(padded == 0 ? 4 : padded);
   if (!d->bytes) {
     delete d;
     return nullptr;

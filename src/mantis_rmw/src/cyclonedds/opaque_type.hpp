@@ -17,6 +17,8 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <dds/ddsi/ddsi_sertype.h>
 
+#include "sample_buffer.hpp"
+
 namespace mantis::rmw::cyclone {
 
 /// The "application sample" Cyclone's dds_write()/dds_take() see for our type.
@@ -30,9 +32,10 @@ struct OpaqueSample {
 
 /// One sample's bytes: the CDR payload including the 4-byte encapsulation
 /// header, stored with zeroed padding up to a multiple of 4 (Cyclone may read
-/// up to that boundary when it builds packets).
+/// up to that boundary when it builds packets). Large samples' buffers are
+/// huge-page mappings reused across samples (see sample_buffer.hpp).
 struct OpaqueSerdata : ddsi_serdata {
-  std::unique_ptr<std::uint8_t[]> bytes;
+  SampleBuffer bytes;
   std::uint32_t size = 0;
   /// System time (ns) at which the serdata was built: on arrival for remote
   /// samples, at write for local ones.
