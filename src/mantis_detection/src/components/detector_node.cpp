@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <utility>
+
+#include <sys/resource.h>
 
 #include "mantis_container/component.hpp"
 #include "mantis_detection/components/box_geometry.hpp"
@@ -37,6 +40,43 @@ cv::Mat wrap(const sensor_msgs::msg::Image & img, int type)
   return cv::Mat(static_cast<int>(img.height), static_cast<int>(img.width), type,
            const_cast<uint8_t *>(img.data.data()), img.step);
 }
+
+/// The detectors' image of a message: rgb8 and mono8 wrapped (no copy), bgr8 reordered to RGB;
+/// empty for any other encoding.
+cv::Mat scene_image(const sensor_msgs::msg::Image & image)
+{
+  if (image.encoding == "rgb8") {return wrap(image, CV_8UC3);}
+  if (image.encoding == "mono8") {return wrap(image, CV_8UC1);}
+  if (image.encoding == "bgr8") {
+    cv::Mat bgr = wrap(image, CV_8UC3);
+    cv::Mat rgb(bgr.size(), CV_8UC3);
+    const int from_to[] = {0, 2, 1, 1, 2, 0};
+    cv::mixChannels(&bgr, 1, &rgb, 1, from_to, 3);
+    return rgb;
+  }
+  return cv::Mat();
+}
+
+det::CameraIntrinsics intrinsics_of(const sensor_msgs::msg::CameraInfo & info)
+{
+  return {info.k[0], info.k[4], info.k[2], info.k[5]};
+}
+
+bool same_intrinsics(const det::CameraIntrinsics & a, const det::CameraIntrinsics & b)
+{
+  return a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
+}
+
+/// Minor page faults of the process so far (all threads).
+long minor_faults()
+{
+  struct rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+/// Tasks kept for lookup by the scene (the synchronizer's queue depth).
+constexpr std::size_t kBaselineTasksKept = 4;
 
 det::Plane to_plane(const mantis_msgs::msg::Plane & m)
 {
@@ -78,6 +118,18 @@ std::unique_ptr<vision_msgs::msg::Detection2DArray> to_2d(const std::vector<det:
 }
 
 }  // namespace
+
+/// One image's image-only baseline run on the worker thread.
+struct DetectorNode::BaselineTask
+{
+  std::shared_ptr<const Image> image;
+  det::CameraIntrinsics intrinsics;
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  std::vector<det::ClassDetection> detections;   ///< as ModelSet::detect returns them
+  std::exception_ptr error;                      ///< what ModelSet::detect threw, if it did
+};
 
 DetectorNode::Params DetectorNode::declare_params()
 {
@@ -156,8 +208,16 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
     const std::shared_ptr<const Image> & depth, const std::shared_ptr<const PlaneArray> & planes) {
       detect(image, depth, planes);
     });
+  // patch_2d reads the image alone: it can run before the scene's depth and planes exist.
+  baseline_image_only_ = params_.baseline_detector == "patch_2d";
   image_sub_ = create_subscription<Image>("/camera/image_raw", in_qos,
-      [this](std::shared_ptr<const Image> m) {sync_.add<0>(std::move(m));});
+      [this](std::shared_ptr<const Image> m) {
+        if (baseline_image_only_) {
+          last_image_ = m;
+          baseline_task(m, true);
+        }
+        sync_.add<0>(std::move(m));
+      });
   depth_sub_ = create_subscription<Image>("/fusion/depth", in_qos,
       [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
   planes_sub_ = create_subscription<PlaneArray>("/fusion/planes", in_qos,
@@ -165,6 +225,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", in_qos,
       [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {
         info_ = std::move(m);
+        if (last_image_) {baseline_task(last_image_, true);}  // an image that came before the info
         if (pending_) {
           const Pending p = *pending_;
           pending_.reset();
@@ -176,9 +237,73 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   MANTIS_INFO(get_logger(), "models {} (classes: {}), detector {}, baseline {}", params_.models_dir,
     class_list, params_.detector,
     params_.baseline_detector.empty() ? std::string("none") : params_.baseline_detector);
+  if (baseline_image_only_) {baseline_thread_ = std::thread([this] {baseline_worker();});}
 }
 
-DetectorNode::~DetectorNode() = default;
+DetectorNode::~DetectorNode()
+{
+  {
+    std::lock_guard<std::mutex> lock(baseline_mutex_);
+    baseline_stop_ = true;
+  }
+  baseline_cv_.notify_all();
+  if (baseline_thread_.joinable()) {baseline_thread_.join();}
+}
+
+uint64_t DetectorNode::baselines_computed() const {return baselines_computed_.load();}
+
+std::shared_ptr<DetectorNode::BaselineTask> DetectorNode::baseline_task(
+  const std::shared_ptr<const Image> & image, bool start)
+{
+  std::lock_guard<std::mutex> lock(baseline_mutex_);
+  for (const auto & t : baseline_tasks_) {
+    if (t->image == image) {return t;}
+  }
+  if (!start || !baseline_image_only_ || !info_) {return nullptr;}
+  auto t = std::make_shared<BaselineTask>();
+  t->image = image;
+  t->intrinsics = intrinsics_of(*info_);
+  baseline_tasks_.push_back(t);
+  if (baseline_tasks_.size() > kBaselineTasksKept) {baseline_tasks_.pop_front();}
+  baseline_queue_.push_back(t);
+  baseline_cv_.notify_one();
+  return t;
+}
+
+void DetectorNode::baseline_worker()
+{
+  for (;;) {
+    std::shared_ptr<BaselineTask> t;
+    {
+      std::unique_lock<std::mutex> lock(baseline_mutex_);
+      baseline_cv_.wait(lock, [this] {return baseline_stop_ || !baseline_queue_.empty();});
+      if (baseline_stop_) {return;}
+      t = std::move(baseline_queue_.front());
+      baseline_queue_.pop_front();
+    }
+    std::vector<det::ClassDetection> found;
+    std::exception_ptr error;
+    try {
+      det::SceneInput scene;
+      scene.image = scene_image(*t->image);
+      if (scene.image.empty()) {
+        throw std::invalid_argument("unsupported image encoding '" + t->image->encoding + "'");
+      }
+      scene.intrinsics = t->intrinsics;
+      found = models_->detect(scene, params_.baseline_detector);
+    } catch (const std::exception &) {
+      error = std::current_exception();  // rethrown by the scene's callback (detect())
+    }
+    {
+      std::lock_guard<std::mutex> lock(t->mutex);
+      t->detections = std::move(found);
+      t->error = error;
+      t->done = true;
+    }
+    t->finished.notify_all();
+    ++baselines_computed_;
+  }
+}
 
 void DetectorNode::detect(const std::shared_ptr<const Image> & image,
   const std::shared_ptr<const Image> & depth_msg, const std::shared_ptr<const PlaneArray> & planes)
@@ -198,23 +323,14 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
     return;
   }
   det::SceneInput scene;
-  if (image->encoding == "rgb8") {
-    scene.image = wrap(*image, CV_8UC3);
-  } else if (image->encoding == "bgr8") {
-    cv::Mat bgr = wrap(*image, CV_8UC3);
-    cv::Mat rgb(bgr.size(), CV_8UC3);
-    const int from_to[] = {0, 2, 1, 1, 2, 0};
-    cv::mixChannels(&bgr, 1, &rgb, 1, from_to, 3);
-    scene.image = rgb;
-  } else if (image->encoding == "mono8") {
-    scene.image = wrap(*image, CV_8UC1);
-  } else {
+  scene.image = scene_image(*image);
+  if (scene.image.empty()) {
     MANTIS_ERROR_THROTTLE(get_logger(), 2000, "unsupported image encoding '{}'; scene skipped",
       image->encoding);
     return;
   }
   scene.depth = wrap(*depth_msg, CV_32FC1);
-  scene.intrinsics = {info_->k[0], info_->k[4], info_->k[2], info_->k[5]};
+  scene.intrinsics = intrinsics_of(*info_);
   // Support candidates as the detectors were trained (SceneRecord::input): the floor and the
   // horizontal planes, in the fusion's order.
   const double cos_tolerance = std::cos(params_.horizontal_tolerance_deg * M_PI / 180.0);
@@ -233,8 +349,10 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
       return ds;
     };
   const auto t0 = std::chrono::steady_clock::now();
+  const long faults0 = minor_faults();
   const std::vector<det::ClassDetection> found = keep(models_->detect(scene, params_.detector));
   last_detect_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long faults = minor_faults() - faults0;
 
   const std_msgs::msg::Header & header = image->header;
   auto out3 = std::make_unique<vision_msgs::msg::Detection3DArray>();
@@ -261,11 +379,22 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
   detections_pub_->publish(to_2d(found, header));
   detections_3d_pub_->publish(std::move(out3));
   if (baseline_pub_) {
-    baseline_pub_->publish(to_2d(keep(models_->detect(scene, params_.baseline_detector)), header));
+    // The image-only baseline has usually finished on the worker thread during the sweep.
+    const std::shared_ptr<BaselineTask> task = baseline_task(image, true);
+    std::vector<det::ClassDetection> base;
+    if (task && same_intrinsics(task->intrinsics, scene.intrinsics)) {
+      std::unique_lock<std::mutex> lock(task->mutex);
+      task->finished.wait(lock, [&task] {return task->done;});
+      if (task->error) {std::rethrow_exception(task->error);}
+      base = task->detections;
+    } else {
+      base = models_->detect(scene, params_.baseline_detector);
+    }
+    baseline_pub_->publish(to_2d(keep(std::move(base)), header));
   }
   ++scenes_;
-  MANTIS_INFO(get_logger(), "scene {}: {} detection(s) by {} in {:.3f} s", scenes_, found.size(),
-    params_.detector, last_detect_s_);
+  MANTIS_INFO(get_logger(), "scene {}: {} detection(s) by {} in {:.3f} s ({} page faults in the process)",
+    scenes_, found.size(), params_.detector, last_detect_s_, faults);
 }
 
 }  // namespace mantis_detection

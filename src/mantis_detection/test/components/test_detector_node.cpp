@@ -161,7 +161,13 @@ TEST(DetectorNode, PublishesTheLibrarysDetectionsForAScene)
   EXPECT_EQ(mantis::Time(d2->header.stamp).nanoseconds(), stamp);
   EXPECT_EQ(d2->header.frame_id, "camera_optical_frame");
   ASSERT_EQ(d2->detections.size(), expected.size());
-  EXPECT_EQ(base->detections.size(), expected_base.size());
+  // The image-only baseline ran once, on the node's worker thread, and gave the library's result.
+  EXPECT_EQ(node->baselines_computed(), 1u);
+  ASSERT_EQ(base->detections.size(), expected_base.size());
+  for (size_t i = 0; i < expected_base.size(); ++i) {
+    EXPECT_EQ(base->detections[i].results[0].hypothesis.class_id, expected_base[i].class_name);
+    EXPECT_DOUBLE_EQ(base->detections[i].results[0].hypothesis.score, expected_base[i].probability);
+  }
   for (size_t i = 0; i < expected.size(); ++i) {
     const auto & m = d2->detections[i];
     ASSERT_EQ(m.results.size(), 1u);

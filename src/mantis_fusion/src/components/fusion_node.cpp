@@ -2,7 +2,9 @@
 #include "mantis_fusion/components/fusion_node.hpp"
 
 #include <opencv2/imgproc.hpp>
+#include <sys/resource.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -40,6 +42,46 @@ std::unique_ptr<sensor_msgs::msg::Image> to_image(const cv::Mat & m, const std::
     std::memcpy(out->data.data() + r * out->step, m.ptr(r), out->step);
   }
   return out;
+}
+
+/// Minor page faults of the process so far (memory touched for the first time since the allocator
+/// took it from the kernel; all threads, so approximate for one callback).
+long minor_faults()
+{
+  struct rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+/// The planes message: coefficients toward the camera, heights above the floor, label image.
+std::unique_ptr<mantis_msgs::msg::PlaneArray> planes_message(const std::vector<Plane> & planes,
+  const SupportSurfaces & support, const cv::Size & raster, const std_msgs::msg::Header & header)
+{
+  auto arr = std::make_unique<mantis_msgs::msg::PlaneArray>();
+  arr->header = header;
+  arr->floor_index = support.floor ? static_cast<int32_t>(*support.floor) : -1;
+  cv::Mat labels(raster, CV_16UC1, cv::Scalar(0));
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const Plane & pl = planes[i];
+    mantis_msgs::msg::Plane m;
+    m.coefficients = {pl.normal.x(), pl.normal.y(), pl.normal.z(), pl.d};
+    m.centroid.x = pl.centroid.x();
+    m.centroid.y = pl.centroid.y();
+    m.centroid.z = pl.centroid.z();
+    m.area = pl.area;
+    m.inlier_count = static_cast<uint32_t>(pl.inlier_count);
+    m.rms_residual = pl.rms_residual;
+    m.is_floor = support.floor && *support.floor == i;
+    m.height_above_floor = std::nan("");
+    if (support.floor) {
+      const Plane & floor = planes[*support.floor];
+      m.height_above_floor = m.is_floor ? 0.0 : std::abs(floor.signed_distance(pl.centroid));
+    }
+    labels.setTo(cv::Scalar(static_cast<double>(i + 1)), pl.inliers);
+    arr->planes.push_back(std::move(m));
+  }
+  arr->label_image = *to_image(labels, "16UC1", header);
+  return arr;
 }
 
 }  // namespace
@@ -187,17 +229,25 @@ void FusionNode::fuse_depth(const Image & image_msg, const cv::Mat & depth, cons
     return;
   }
 
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+      return std::chrono::duration<double>(b - a).count();
+    };
+  const Clock::time_point t0 = Clock::now();
+  const long faults0 = minor_faults();
   cv::Mat dense = depth;
+  MrfStatus mrf_status;
   if (params_.mrf_enabled) {
     MrfParams mp;
     mp.smoothness_weight = params_.smoothness_weight;
     mp.threads = 1;
     MrfSolver solver(depth, guide, 1, mp);
-    solver.solve(params_.mrf_max_cg_iterations > 0 ?
+    mrf_status = solver.solve(params_.mrf_max_cg_iterations > 0 ?
       MrfBudget::iterations(static_cast<long>(params_.mrf_max_cg_iterations)) :
       MrfBudget::seconds(params_.mrf_budget_s));
     dense = solver.depth();
   }
+  const Clock::time_point t_mrf = Clock::now();
   PinholeCamera cam;
   cam.fx = info_->k[0];
   cam.fy = info_->k[4];
@@ -212,8 +262,12 @@ void FusionNode::fuse_depth(const Image & image_msg, const cv::Mat & depth, cons
   sp.up = Eigen::Vector3f(static_cast<float>(params_.up_in_camera[0]),
       static_cast<float>(params_.up_in_camera[1]), static_cast<float>(params_.up_in_camera[2])).normalized();
   const SupportSurfaces support = find_support_surfaces(planes, sp);
+  const Clock::time_point t_planes = Clock::now();
 
+  // What the detector waits for first (depth, planes); normals and cloud after them.
   depth_pub_->publish(to_image(dense, "32FC1", header));
+  planes_pub_->publish(planes_message(planes, support, points.size(), header));
+  const Clock::time_point t_published = Clock::now();
   normals_pub_->publish(to_image(normals.normals, "32FC3", header));
 
   auto cloud = std::make_unique<sensor_msgs::msg::PointCloud2>();
@@ -242,33 +296,13 @@ void FusionNode::fuse_depth(const Image & image_msg, const cv::Mat & depth, cons
     }
   }
   points_pub_->publish(std::move(cloud));
-
-  auto arr = std::make_unique<mantis_msgs::msg::PlaneArray>();
-  arr->header = header;
-  arr->floor_index = support.floor ? static_cast<int32_t>(*support.floor) : -1;
-  cv::Mat labels(points.size(), CV_16UC1, cv::Scalar(0));
-  for (std::size_t i = 0; i < planes.size(); ++i) {
-    const Plane & pl = planes[i];
-    mantis_msgs::msg::Plane m;
-    m.coefficients = {pl.normal.x(), pl.normal.y(), pl.normal.z(), pl.d};
-    m.centroid.x = pl.centroid.x();
-    m.centroid.y = pl.centroid.y();
-    m.centroid.z = pl.centroid.z();
-    m.area = pl.area;
-    m.inlier_count = static_cast<uint32_t>(pl.inlier_count);
-    m.rms_residual = pl.rms_residual;
-    m.is_floor = support.floor && *support.floor == i;
-    m.height_above_floor = std::nan("");
-    if (support.floor) {
-      const Plane & floor = planes[*support.floor];
-      m.height_above_floor = m.is_floor ? 0.0 : std::abs(floor.signed_distance(pl.centroid));
-    }
-    labels.setTo(cv::Scalar(static_cast<double>(i + 1)), pl.inliers);
-    arr->planes.push_back(std::move(m));
-  }
-  arr->label_image = *to_image(labels, "16UC1", header);
-  planes_pub_->publish(std::move(arr));
   ++frames_;
+  const Clock::time_point t_end = Clock::now();
+  MANTIS_INFO(get_logger(), "frame {}: mrf {:.3f} s ({} CG iterations{}), points/normals/planes {:.3f} s, "
+    "depth+planes published {:.3f} s, normals+cloud {:.3f} s; total {:.3f} s, {} page faults in the process", frames_,
+    seconds(t0, t_mrf), mrf_status.cg_iterations, mrf_status.converged ? ", converged" : "",
+    seconds(t_mrf, t_planes), seconds(t_planes, t_published), seconds(t_published, t_end), seconds(t0, t_end),
+    minor_faults() - faults0);
 }
 
 uint64_t FusionNode::serialization_count() const

@@ -105,8 +105,25 @@ struct ScannerDriver::State
   std::shared_ptr<mantis::Client<mantis_msgs::srv::Scan>> sweep_client;
   std::shared_ptr<mantis::Service<mantis_msgs::srv::Scan>> scan_srv;
 
-  /// Publishes depth, cloud, image and camera_info of the finished sweep; returns valid pixels.
-  size_t publish_result(const builtin_interfaces::msg::Time & stamp)
+  /// Publishes camera_info, then the ambient image, stamped like the sweep's depth that follows
+  /// (device "sim": at the start of the sweep, so that image-only work can run during it).
+  void publish_camera(const builtin_interfaces::msg::Time & stamp)
+  {
+    const std::string frame = "camera_optical_frame";
+    auto info = std::make_unique<sensor_msgs::msg::CameraInfo>(to_msg(camera_info));
+    info->header.stamp = stamp;
+    info->header.frame_id = frame;
+    info_pub->publish(std::move(info));
+    if (ambient) {
+      ambient->header.stamp = stamp;
+      ambient->header.frame_id = frame;
+      image_pub->publish(std::move(ambient));
+    }
+  }
+
+  /// Publishes depth and cloud of the finished sweep (and, when `with_camera`, camera_info and
+  /// the image after them); returns valid pixels.
+  size_t publish_result(const builtin_interfaces::msg::Time & stamp, bool with_camera)
   {
     const ScanResult & r = processor->result();
     const std::string frame = "camera_optical_frame";
@@ -137,15 +154,7 @@ struct ScannerDriver::State
     }
     depth_pub->publish(std::move(depth));
     points_pub->publish(std::move(cloud));
-    if (ambient) {
-      ambient->header.stamp = stamp;
-      ambient->header.frame_id = frame;
-      image_pub->publish(std::move(ambient));
-    }
-    auto info = std::make_unique<sensor_msgs::msg::CameraInfo>(to_msg(camera_info));
-    info->header.stamp = stamp;
-    info->header.frame_id = frame;
-    info_pub->publish(std::move(info));
+    if (with_camera) {publish_camera(stamp);}
     return r.valid_pixels();
   }
 };
@@ -232,6 +241,9 @@ ScannerDriver::ScannerDriver(const mantis::NodeOptions & options)
             st.sweep_stamp = f->header.stamp;
             st.processing_s = 0.0;
             st.ambient = std::make_unique<sensor_msgs::msg::Image>(f->image);
+            // The camera image is known now; its consumers (the 2-D detector) need not wait for
+            // the sweep. Same stamp and frame as the depth at the end of the sweep.
+            st.publish_camera(st.sweep_stamp);
             return;
           }
           const auto t0 = Clock::now();
@@ -243,7 +255,7 @@ ScannerDriver::ScannerDriver(const mantis::NodeOptions & options)
           st.processing_s += seconds_since(t0);
           if (f->frame_index + 1 >= f->frame_count) {
             const auto t1 = Clock::now();
-            const size_t points = st.publish_result(st.sweep_stamp);
+            const size_t points = st.publish_result(st.sweep_stamp, /*with_camera=*/false);
             st.last_publish_latency_s = seconds_since(t1);
             st.last_processing_s = st.processing_s;
             st.in_sweep = false;
@@ -289,7 +301,7 @@ ScannerDriver::ScannerDriver(const mantis::NodeOptions & options)
             ++n;
           }
           ++st.sweep_id;
-          const size_t points = st.publish_result(now().to_msg());
+          const size_t points = st.publish_result(now().to_msg(), /*with_camera=*/true);
           res.success = true;
           res.sweep_id = st.sweep_id;
           res.points = static_cast<uint32_t>(points);

@@ -26,6 +26,13 @@
 ///   /detections_baseline vision_msgs/msg/Detection2DArray  `baseline_detector`'s detections of
 ///                        the same scene (only when baseline_detector is not ""), published after
 ///                        /detections and /detections_3d
+/// Pipelining: a baseline_detector that needs only the image (patch_2d) runs on the node's own
+/// worker thread as soon as an image (and a camera_info) is in, while the scanner is still
+/// sweeping (ScannerDriver publishes the image at the start of the sweep); the scene's main
+/// detector then does not wait for it, and /detections_baseline follows /detections as soon as
+/// both are done. The baseline's detections are the same as when it ran after the main detector
+/// (it reads nothing but the image and the intrinsics). Any other baseline_detector runs after the
+/// main one on the complete scene.
 /// Parameters:
 ///   models_dir        string    ""          model directory with manifest.yaml; "" = the installed
 ///                                           share/mantis_detection/models, else the workspace's
@@ -43,10 +50,15 @@
 /// throw (mantis::detection::ModelFileError naming the file and field, or std::invalid_argument
 /// naming the parameter), so a container reports a failed load and keeps running.
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -90,12 +102,19 @@ public:
   uint64_t scenes() const {return scenes_;}
   /// Wall time of the last scene's `detector` run (without the baseline) [s].
   double last_detect_seconds() const {return last_detect_s_;}
+  /// Image-only baseline runs finished by the worker thread so far (each image once).
+  uint64_t baselines_computed() const;
   const Params & params() const {return params_;}
 
 private:
   using Image = sensor_msgs::msg::Image;
   using PlaneArray = mantis_msgs::msg::PlaneArray;
+  struct BaselineTask;
   Params declare_params();
+  /// The image-only baseline of `image` (queued on the worker thread when not already), or
+  /// nullptr when the baseline is not image-only or there is no camera_info yet.
+  std::shared_ptr<BaselineTask> baseline_task(const std::shared_ptr<const Image> & image, bool start);
+  void baseline_worker();
   void detect(const std::shared_ptr<const Image> & image, const std::shared_ptr<const Image> & depth,
     const std::shared_ptr<const PlaneArray> & planes);
 
@@ -118,6 +137,17 @@ private:
   std::shared_ptr<mantis::Publisher<vision_msgs::msg::Detection2DArray>> baseline_pub_;
   uint64_t scenes_ = 0;
   double last_detect_s_ = 0.0;
+
+  // Image-only baseline on its own thread (see "Pipelining" above).
+  bool baseline_image_only_ = false;
+  std::shared_ptr<const Image> last_image_;      ///< latest image (its baseline starts with the info)
+  std::mutex baseline_mutex_;
+  std::condition_variable baseline_cv_;
+  std::deque<std::shared_ptr<BaselineTask>> baseline_queue_;  ///< to run, oldest first
+  std::deque<std::shared_ptr<BaselineTask>> baseline_tasks_;  ///< latest few images' tasks
+  bool baseline_stop_ = false;
+  std::atomic<uint64_t> baselines_computed_{0};
+  std::thread baseline_thread_;
 };
 
 /// The model directory used when the `models_dir` parameter is empty.

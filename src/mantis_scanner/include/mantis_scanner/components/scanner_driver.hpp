@@ -5,14 +5,19 @@
 //     /scanner/stripe_frames  mantis_msgs/msg/StripeFrame  keep_last 64, reliable. An ambient frame
 //                             (laser_on = false) starts a sweep; laser frames are processed as they
 //                             arrive (streaming SweepProcessor); frame_index == frame_count - 1 ends it.
-//   publishes (after the last frame of a sweep; stamp = the sweep's first frame, frame
-//   camera_optical_frame; std::unique_ptr, zero-copy to in-process subscribers)
+//   publishes (stamp = the sweep's first frame, frame camera_optical_frame; std::unique_ptr,
+//   zero-copy to in-process subscribers)
+//     /camera/camera_info     sensor_msgs/msg/CameraInfo   keep_last 2, reliable: from camera_info_file
+//     /camera/image_raw       sensor_msgs/msg/Image        keep_last 2, reliable: the ambient image (rgb8 /
+//                             as received; bgr8 or mono8 from a recorded folder)
+//                             device "sim": both at the START of the sweep (when its ambient frame
+//                             arrives; camera_info first), so that image-only work downstream (the
+//                             2-D detector) overlaps the sweep; device "recorded": after the depth
+//                             and cloud
 //     /scanner/depth          sensor_msgs/msg/Image        keep_last 2, reliable: 32FC1, metres, NaN = none
 //     /scanner/points         sensor_msgs/msg/PointCloud2  keep_last 2, reliable: organised (camera raster),
 //                             fields x y z intensity float32, NaN where no return
-//     /camera/image_raw       sensor_msgs/msg/Image        keep_last 2, reliable: the ambient image (rgb8 /
-//                             as received; bgr8 or mono8 from a recorded folder)
-//     /camera/camera_info     sensor_msgs/msg/CameraInfo   keep_last 2, reliable: from camera_info_file
+//                             (both after the last frame of the sweep)
 //   clients
 //     sweep_service (default /sim_world/sweep)  mantis_msgs/srv/Scan  (device "sim")
 //   services
