@@ -22,6 +22,9 @@ add_library(mantis_detection SHARED
   src/cascade_detector.cpp)
 add_library(mantis_detection::mantis_detection ALIAS mantis_detection)
 mantis_target_defaults(mantis_detection)
+# The detector's kernels are also compiled for AVX-512 (which brings FMA): no contraction of
+# a * b + c into one rounding, so every variant computes the values of the baseline build.
+set_source_files_properties(src/patch_dictionary.cpp src/patch_detector.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(mantis_detection PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -185,7 +185,7 @@ class PruningPrefilter
 public:
   PruningPrefilter(const cv::Mat & depth, cv::Size window, const DepthPruningParams & q, double scale,
     double fx, double fy)
-  : q_(q), cw_((window.width + 1) / 2), ch_((window.height + 1) / 2)
+  : q_(q), window_(window), scale_(scale), fx_(fx), fy_(fy), cw_((window.width + 1) / 2), ch_((window.height + 1) / 2)
   {
     // The expressions of passes_pruning.
     const auto width = [&](double m) {return window.width / scale * m / fx;};
@@ -202,6 +202,7 @@ public:
     cv::Mat upto_hi = detail::pooled(gs, CV_8U);
     cv::Mat lo = detail::pooled(gs, CV_32F);
     cv::Mat hi = detail::pooled(gs, CV_32F);
+    samples_ = detail::pooled(gs, CV_32F);
     for (cv::Mat * m : {&count_, &under_lo_, &upto_hi_, &min_, &max_}) {
       *m = detail::pooled();
     }
@@ -213,9 +214,11 @@ public:
       auto * uh = upto_hi.ptr<std::uint8_t>(j);
       float * a = lo.ptr<float>(j);
       float * b = hi.ptr<float>(j);
+      float * smp = samples_.ptr<float>(j);
       for (int i = 0; i < gs.width; ++i) {
         const float d = row[2 * i];
         const bool ok = std::isfinite(d) && d > 0.0f;
+        smp[i] = ok ? d : std::numeric_limits<float>::quiet_NaN();
         v[i] = ok ? 1 : 0;
         ul[i] = ok && d < t_lo ? 1 : 0;
         uh[i] = ok && d <= t_hi_ ? 1 : 0;
@@ -223,12 +226,77 @@ public:
         b[i] = ok ? d : -std::numeric_limits<float>::max();
       }
     }
+    build_bins(gs);
     cv::integral(valid, count_, CV_32S);
     cv::integral(under_lo, under_lo_, CV_32S);
     cv::integral(upto_hi, upto_hi_, CV_32S);
     const cv::Mat k = cv::Mat::ones(ch_, cw_, CV_8U);
     cv::erode(lo, min_, k, cv::Point(0, 0));
     cv::dilate(hi, max_, k, cv::Point(0, 0));
+  }
+
+  /// Depth bins of width surface_band / 8 over the samples' range (edges as floats, strictly
+  /// increasing) and each sample's bin, found by comparison with the edges.
+  void build_bins(cv::Size gs)
+  {
+    float dmin = std::numeric_limits<float>::max();
+    float dmax = -std::numeric_limits<float>::max();
+    for (int j = 0; j < gs.height; ++j) {
+      const float * smp = samples_.ptr<float>(j);
+      for (int i = 0; i < gs.width; ++i) {
+        if (!std::isnan(smp[i])) {
+          dmin = std::min(dmin, smp[i]);
+          dmax = std::max(dmax, smp[i]);
+        }
+      }
+    }
+    bins_ = detail::pooled(gs, CV_16S);
+    edges_.clear();
+    const double w = q_.surface_band / 8.0;
+    if (!(dmin <= dmax) || !((dmax - dmin) / w < 30000.0)) {
+      // No valid sample, or too many bins for 16 bits: every sample in one bin (the histogram
+      // then decides nothing and the exact path does).
+      edges_ = {-std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+      for (int j = 0; j < gs.height; ++j) {
+        const float * smp = samples_.ptr<float>(j);
+        auto * b = bins_.ptr<std::int16_t>(j);
+        for (int i = 0; i < gs.width; ++i) {
+          b[i] = static_cast<std::int16_t>(std::isnan(smp[i]) ? -1 : 0);
+        }
+      }
+      return;
+    }
+    for (int k = 0;; ++k) {
+      const float e = static_cast<float>(dmin + k * w);
+      if (!edges_.empty() && !(e > edges_.back())) {
+        edges_.push_back(std::nextafter(edges_.back(), std::numeric_limits<float>::max()));
+      } else {
+        edges_.push_back(e);
+      }
+      if (edges_.back() > dmax) {
+        break;
+      }
+    }
+    const int nb = static_cast<int>(edges_.size()) - 1;
+    for (int j = 0; j < gs.height; ++j) {
+      const float * smp = samples_.ptr<float>(j);
+      auto * b = bins_.ptr<std::int16_t>(j);
+      for (int i = 0; i < gs.width; ++i) {
+        const float d = smp[i];
+        if (std::isnan(d)) {
+          b[i] = -1;
+          continue;
+        }
+        int k = std::clamp(static_cast<int>((d - dmin) / w), 0, nb - 1);
+        while (k > 0 && d < edges_[static_cast<std::size_t>(k)]) {
+          --k;
+        }
+        while (k + 1 < nb && d >= edges_[static_cast<std::size_t>(k) + 1]) {
+          ++k;
+        }
+        b[i] = static_cast<std::int16_t>(k);
+      }
+    }
   }
 
   enum class Verdict { kFails, kPasses, kUndecided };
@@ -261,8 +329,160 @@ public:
     return Verdict::kUndecided;
   }
 
+  /// Per-thread state of passes(): a histogram of the current window's valid samples over the
+  /// level's depth bins, kept from one window of a row of windows to the next (a step of two
+  /// pixels moves one column of samples out and one in), and scratch for the exact path.
+  struct WindowState
+  {
+    std::vector<int> hist;
+    int i = -1;  ///< sample column and row of the window's top-left (-1: none yet)
+    int j = -1;
+    int n = 0;       ///< valid samples
+    int m = 0;       ///< bin of the median (the sample of rank n / 2)
+    int below = 0;   ///< samples in the bins under m
+    std::vector<float> v;
+  };
+
+  /// passes_pruning for a window the verdict left undecided (top-left (x, y), both even, inside
+  /// the level): its valid-fraction and size tests hold (verdict), the surface test remains --
+  /// at least min_surface_fraction of the samples within surface_band of the median. From the
+  /// window's histogram over depth bins (width surface_band / 8): the median's bin bounds the
+  /// median, so bins wholly within the band of every value of that bin count surely, bins wholly
+  /// outside surely not; only when the bins between leave the test open are the samples gathered
+  /// and the test computed as passes_pruning computes it. The same answer either way.
+  bool passes(int x, int y, WindowState & st) const
+  {
+    const int i = x / 2;
+    const int j = y / 2;
+    if (st.hist.size() != edges_.size()) {
+      st.hist.assign(edges_.size(), 0);
+      st.i = -1;
+    }
+    int * hist = st.hist.data();
+    auto add = [&](int k, int delta) {
+        hist[k] += delta;
+        st.n += delta;
+        if (k < st.m) {
+          st.below += delta;
+        }
+      };
+    if (st.j == j && st.i >= 0 && st.i <= i && i - st.i < cw_) {
+      for (; st.i < i; ++st.i) {
+        for (int r = j; r < j + ch_; ++r) {
+          const std::int16_t * br = bins_.ptr<std::int16_t>(r);
+          if (br[st.i] >= 0) {
+            add(br[st.i], -1);
+          }
+          if (br[st.i + cw_] >= 0) {
+            add(br[st.i + cw_], 1);
+          }
+        }
+      }
+    } else {
+      std::fill(st.hist.begin(), st.hist.end(), 0);
+      st.n = 0;
+      st.m = 0;
+      st.below = 0;
+      for (int r = j; r < j + ch_; ++r) {
+        const std::int16_t * br = bins_.ptr<std::int16_t>(r);
+        for (int c = i; c < i + cw_; ++c) {
+          if (br[c] >= 0) {
+            add(br[c], 1);
+          }
+        }
+      }
+      st.i = i;
+      st.j = j;
+    }
+    const int total = cw_ * ch_;
+    if (st.n == 0) {
+      return false;
+    }
+    const int mid = st.n / 2;
+    while (st.below > mid) {
+      --st.m;
+      st.below -= hist[st.m];
+    }
+    while (st.below + hist[st.m] <= mid) {
+      st.below += hist[st.m];
+      ++st.m;
+    }
+    // The median lies in [e(m), e(m + 1)); a sample of bin k in [e(k), e(k + 1)). Margins of
+    // 1e-6 m cover the rounding of |d - median| (far below it for depths of metres).
+    const int nb = static_cast<int>(edges_.size()) - 1;
+    const double band = q_.surface_band;
+    const double mlo = edges_[static_cast<std::size_t>(st.m)];
+    const double mhi = edges_[static_cast<std::size_t>(st.m) + 1];
+    int sure = 0;
+    int maybe = 0;
+    for (int k = st.m; k >= 0; --k) {
+      const double klo = edges_[static_cast<std::size_t>(k)];
+      const double khi = edges_[static_cast<std::size_t>(k) + 1];
+      if (k < st.m && mlo - khi >= band + kMargin) {
+        break;  // this bin and every one under it: every sample farther than the band
+      }
+      (mhi - klo <= band - kMargin ? sure : maybe) += hist[k];
+    }
+    for (int k = st.m + 1; k < nb; ++k) {
+      const double klo = edges_[static_cast<std::size_t>(k)];
+      const double khi = edges_[static_cast<std::size_t>(k) + 1];
+      if (klo - mhi >= band + kMargin) {
+        break;
+      }
+      (khi - mlo <= band - kMargin ? sure : maybe) += hist[k];
+    }
+    const double need = q_.min_surface_fraction * total;
+    if (sure + maybe < need) {
+      return false;
+    }
+    if (sure >= need) {
+      return true;
+    }
+    return exact(i, j, st.v);
+  }
+
 private:
+  static constexpr double kMargin = 1e-6;
+
+  /// passes_pruning's own computation on the window's samples (same samples, same order of
+  /// tests, same expressions).
+  bool exact(int i, int j, std::vector<float> & v) const
+  {
+    v.clear();
+    for (int r = j; r < j + ch_; ++r) {
+      const float * row = samples_.ptr<float>(r);
+      for (int c = i; c < i + cw_; ++c) {
+        if (!std::isnan(row[c])) {
+          v.push_back(row[c]);
+        }
+      }
+    }
+    const int total = cw_ * ch_;
+    if (v.size() < q_.min_valid_fraction * total || v.empty()) {
+      return false;
+    }
+    const std::size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+    const double med = v[mid];
+    int near = 0;
+    for (float d : v) {
+      near += std::abs(d - med) <= q_.surface_band ? 1 : 0;
+    }
+    if (near < q_.min_surface_fraction * total) {
+      return false;
+    }
+    const double width = window_.width / scale_ * med / fx_;
+    const double height = window_.height / scale_ * med / fy_;
+    return width >= q_.min_width && width <= q_.max_width && height >= q_.min_height &&
+           height <= q_.max_height;
+  }
+
   DepthPruningParams q_;
+  cv::Size window_;
+  double scale_, fx_, fy_;
+  cv::Mat samples_;  ///< depth at the even-even pixels, NaN where passes_pruning finds no valid depth
+  cv::Mat bins_;     ///< CV_16S: depth bin of each sample (-1: none), bin k = [edges_[k], edges_[k + 1])
+  std::vector<float> edges_;
   int cw_, ch_;
   float t_lo_ = 0.0f;
   float t_hi_ = 0.0f;
@@ -307,6 +527,7 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
     prefilter.emplace(ld, win, p.pruning, sx, fx, fy);
   }
   cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range & rows) {
+      PruningPrefilter::WindowState window_state;
       for (int j = rows.start; j < rows.end; ++j) {
         const int y = j * p.stride;
         auto & out = row_candidates[static_cast<std::size_t>(j)];
@@ -316,7 +537,8 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
             PruningPrefilter::Verdict::kUndecided;
           if (!pruning || v == PruningPrefilter::Verdict::kPasses ||
             (v == PruningPrefilter::Verdict::kUndecided &&
-            det.passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy)))
+            (prefilter ? prefilter->passes(x, y, window_state) :
+            det.passes_pruning(ld, cv::Rect(x, y, win.width, win.height), sx, fx, fy))))
           {
             out.emplace_back(x, y);
           }

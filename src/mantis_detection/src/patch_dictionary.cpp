@@ -25,11 +25,25 @@
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define MANTIS_DETECTION_X86_DISPATCH 1
-/// Also compiled for AVX2 and picked at load time where the CPU has it: element-wise double
-/// arithmetic gives the same values at either width (AVX2 without FMA: no contraction).
-#define MANTIS_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+/// Bodies compiled three times (baseline, AVX2, AVX-512F with 512-bit vectors) and picked at run
+/// time where the CPU has the instructions: element-wise double arithmetic gives the same values
+/// at any width (none of these targets enables FMA, so nothing is contracted).
+#define MANTIS_INLINE_BODY inline __attribute__((always_inline))
+#define MANTIS_TARGET_AVX2 __attribute__((target("avx2")))
+#define MANTIS_TARGET_AVX512 __attribute__((target("avx512f,prefer-vector-width=512")))
+/// Defines `name(args)` calling `name##_body(call)` in the widest variant the CPU runs.
+#define MANTIS_DISPATCHED(name, params, call) \
+  MANTIS_TARGET_AVX512 void name##_avx512 params {name##_body call;} \
+  MANTIS_TARGET_AVX2 void name##_avx2 params {name##_body call;} \
+  void name##_default params {name##_body call;} \
+  void name params \
+  { \
+    static const int isa = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0; \
+    if (isa == 2) {name##_avx512 call;} else if (isa == 1) {name##_avx2 call;} else {name##_default call;} \
+  }
 #else
-#define MANTIS_AVX2_CLONES
+#define MANTIS_INLINE_BODY inline
+#define MANTIS_DISPATCHED(name, params, call) void name params {name##_body call;}
 #endif
 
 namespace mantis::detection
@@ -442,9 +456,8 @@ struct SizeNorm
 };
 
 /// Fills out.inv_norm (and out.median for depth), already allocated to out.rect's size.
-MANTIS_AVX2_CLONES
-void fill_size_norm(const ChannelPrep & prep, Channel channel, cv::Size tsize, double min_depth_std,
-  DepthMedian median, SizeNorm & out)
+MANTIS_INLINE_BODY void fill_size_norm_body(const ChannelPrep & prep, Channel channel, cv::Size tsize,
+  double min_depth_std, DepthMedian median, SizeNorm & out)
 {
   // Row by row in branch-free loops the compiler vectorises, the square roots by cv::sqrt
   // (correctly rounded like std::sqrt, so the values are those of the scalar formulas).
@@ -520,6 +533,9 @@ void fill_size_norm(const ChannelPrep & prep, Channel channel, cv::Size tsize, d
   }
 }
 
+MANTIS_DISPATCHED(fill_size_norm, (const ChannelPrep & prep, Channel channel, cv::Size tsize,
+  double min_depth_std, DepthMedian median, SizeNorm & out), (prep, channel, tsize, min_depth_std, median, out))
+
 /// Per-thread scratch memory that outlives a call (the pool's threads persist), so the large
 /// temporary maps of every entry and level reuse the same pages instead of fresh allocations.
 float * scratch(int slot, std::size_t n)
@@ -583,6 +599,84 @@ void correlate_avx2(const float * src, std::size_t src_step, int rows, int cols,
     }
   }
 }
+
+/// correlate_avx2 at twice the width (16-float vectors, four accumulators): per output the same
+/// fused multiply-adds in the same order, so the same values; the tail goes 16, 8 (masked) and
+/// one at a time. Used where the CPU has AVX-512F.
+__attribute__((target("avx512f,avx2,fma")))
+void correlate_avx512(const float * src, std::size_t src_step, int rows, int cols, const std::ptrdiff_t * offsets,
+  const float * coeffs, int nz, float * dst, std::size_t dst_step)
+{
+  for (int y = 0; y < rows; ++y) {
+    const float * s = src + static_cast<std::size_t>(y) * src_step;
+    float * d = dst + static_cast<std::size_t>(y) * dst_step;
+    int x = 0;
+    for (; x + 64 <= cols; x += 64) {
+      __m512 a0 = _mm512_setzero_ps();
+      __m512 a1 = _mm512_setzero_ps();
+      __m512 a2 = _mm512_setzero_ps();
+      __m512 a3 = _mm512_setzero_ps();
+      for (int k = 0; k < nz; ++k) {
+        const float * p = s + offsets[k] + x;
+        const __m512 f = _mm512_set1_ps(coeffs[k]);
+        a0 = _mm512_fmadd_ps(_mm512_loadu_ps(p), f, a0);
+        a1 = _mm512_fmadd_ps(_mm512_loadu_ps(p + 16), f, a1);
+        a2 = _mm512_fmadd_ps(_mm512_loadu_ps(p + 32), f, a2);
+        a3 = _mm512_fmadd_ps(_mm512_loadu_ps(p + 48), f, a3);
+      }
+      _mm512_storeu_ps(d + x, a0);
+      _mm512_storeu_ps(d + x + 16, a1);
+      _mm512_storeu_ps(d + x + 32, a2);
+      _mm512_storeu_ps(d + x + 48, a3);
+    }
+    for (; x + 32 <= cols; x += 32) {
+      __m512 a0 = _mm512_setzero_ps();
+      __m512 a1 = _mm512_setzero_ps();
+      for (int k = 0; k < nz; ++k) {
+        const float * p = s + offsets[k] + x;
+        const __m512 f = _mm512_set1_ps(coeffs[k]);
+        a0 = _mm512_fmadd_ps(_mm512_loadu_ps(p), f, a0);
+        a1 = _mm512_fmadd_ps(_mm512_loadu_ps(p + 16), f, a1);
+      }
+      _mm512_storeu_ps(d + x, a0);
+      _mm512_storeu_ps(d + x + 16, a1);
+    }
+    if (x < cols) {
+      // The last (up to 31) outputs: masked 16-float vectors (masked lanes neither load nor store).
+      for (; x < cols; x += 16) {
+        const int left = std::min(16, cols - x);
+        const __mmask16 m = static_cast<__mmask16>((1u << left) - 1u);
+        __m512 a0 = _mm512_setzero_ps();
+        for (int k = 0; k < nz; ++k) {
+          a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, s + offsets[k] + x), _mm512_set1_ps(coeffs[k]), a0);
+        }
+        _mm512_mask_storeu_ps(d + x, m, a0);
+      }
+    }
+  }
+}
+
+/// Which wide correlation the CPU runs: 2 = AVX-512F, 1 = AVX2 + FMA, 0 = none.
+int correlate_level()
+{
+  static const int level = [] {
+      if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+        return 0;
+      }
+      return __builtin_cpu_supports("avx512f") ? 2 : 1;
+    }();
+  return level;
+}
+
+void correlate_fast(const float * src, std::size_t src_step, int rows, int cols, const std::ptrdiff_t * offsets,
+  const float * coeffs, int nz, float * dst, std::size_t dst_step)
+{
+  if (correlate_level() == 2) {
+    correlate_avx512(src, src_step, rows, cols, offsets, coeffs, nz, dst, dst_step);
+  } else {
+    correlate_avx2(src, src_step, rows, cols, offsets, coeffs, nz, dst, dst_step);
+  }
+}
 #endif
 
 /// cv::filter2D of `src` with `kernel` (anchor at the top-left, BORDER_CONSTANT 0), valid part
@@ -595,7 +689,7 @@ void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
   // AVX2/FMA code on a CPU with both; kernels up to 11 x 11, larger ones go to its DFT), checked
   // once on random inputs of the sizes used here.
   static const bool fast = [] {
-      if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+      if (correlate_level() == 0) {
         return false;
       }
       cv::RNG rng(20261213);
@@ -619,7 +713,7 @@ void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
             }
           }
           cv::Mat mine(out, CV_32F);
-          correlate_avx2(a.ptr<float>(), a.cols, out.height, out.width, offsets.data(), coeffs.data(),
+          correlate_fast(a.ptr<float>(), a.cols, out.height, out.width, offsets.data(), coeffs.data(),
             static_cast<int>(coeffs.size()), mine.ptr<float>(), mine.cols);
           for (int y = 0; y < out.height; ++y) {
             if (std::memcmp(mine.ptr<float>(y), ref.ptr<float>(y), sizeof(float) * static_cast<std::size_t>(out.width)) != 0) {
@@ -643,7 +737,7 @@ void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
         }
       }
     }
-    correlate_avx2(src.ptr<float>(), step, dst.rows, dst.cols, offsets.data(), coeffs.data(),
+    correlate_fast(src.ptr<float>(), step, dst.rows, dst.cols, offsets.data(), coeffs.data(),
       static_cast<int>(coeffs.size()), dst.ptr<float>(), dst.step1());
     return;
   }
@@ -656,9 +750,8 @@ void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
 /// The NCC from the correlation `c` of the centred template with the image, per position:
 /// intensity / gradient c * inv_norm * inv_t clamped to [-1, 1]; depth (c - median * t_sum) *
 /// inv_norm * inv_t.
-MANTIS_AVX2_CLONES
-void finish_ncc_row(bool depth, const float * c, const double * inv, const double * median, double inv_t,
-  double t_sum, int n, float * r)
+MANTIS_INLINE_BODY void finish_ncc_row_body(bool depth, const float * c, const double * inv, const double * median,
+  double inv_t, double t_sum, int n, float * r)
 {
   if (!depth) {
     for (int x = 0; x < n; ++x) {
@@ -670,6 +763,9 @@ void finish_ncc_row(bool depth, const float * c, const double * inv, const doubl
     }
   }
 }
+
+MANTIS_DISPATCHED(finish_ncc_row, (bool depth, const float * c, const double * inv, const double * median,
+  double inv_t, double t_sum, int n, float * r), (depth, c, inv, median, inv_t, t_sum, n, r))
 
 /// Raw NCC of `templ` at the template positions `rect` (inside norm.rect): correlation of the
 /// centred template with the image patch (direct filtering; no DFT for these small templates),
