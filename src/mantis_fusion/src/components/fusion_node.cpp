@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -242,9 +243,10 @@ void FusionNode::fuse_depth(const Image & image_msg, const cv::Mat & depth, cons
     mp.smoothness_weight = params_.smoothness_weight;
     mp.threads = 1;
     MrfSolver solver(depth, guide, 1, mp);
+    // The time budget covers the whole MRF stage: what building the solver took is spent.
     mrf_status = solver.solve(params_.mrf_max_cg_iterations > 0 ?
       MrfBudget::iterations(static_cast<long>(params_.mrf_max_cg_iterations)) :
-      MrfBudget::seconds(params_.mrf_budget_s));
+      MrfBudget::seconds(std::max(0.0, params_.mrf_budget_s - seconds(t0, Clock::now()))));
     dense = solver.depth();
   }
   const Clock::time_point t_mrf = Clock::now();

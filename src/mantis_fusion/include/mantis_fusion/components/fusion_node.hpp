@@ -24,7 +24,8 @@
 ///   /fusion/planes   mantis_msgs/msg/PlaneArray (floor_index, heights above the floor)
 /// Parameters:
 ///   input (string, "depth")              "depth": /scanner/depth; "points": /scanner/points
-///   mrf.budget_s (double, 0.15 s)        time budget of the MRF per frame (anytime solver)
+///   mrf.budget_s (double, 0.15 s)        wall-time budget of the MRF stage per frame (anytime solver;
+///                                        building the solver included)
 ///   mrf.max_cg_iterations (int, 0)       > 0: the MRF budget is this many full-scale CG iterations
 ///                                        instead of time (mrf.budget_s ignored), so the fused
 ///                                        depth is a function of the inputs alone (bit-identical
