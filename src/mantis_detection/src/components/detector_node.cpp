@@ -10,8 +10,6 @@
 #include <stdexcept>
 #include <utility>
 
-#include <sys/resource.h>
-
 #include "mantis_container/component.hpp"
 #include "mantis_detection/components/box_geometry.hpp"
 #include "mantis_detection/model_set.hpp"
@@ -65,14 +63,6 @@ det::CameraIntrinsics intrinsics_of(const sensor_msgs::msg::CameraInfo & info)
 bool same_intrinsics(const det::CameraIntrinsics & a, const det::CameraIntrinsics & b)
 {
   return a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
-}
-
-/// Minor page faults of the process so far (all threads).
-long minor_faults()
-{
-  struct rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_minflt;
 }
 
 /// Tasks kept for lookup by the scene (the synchronizer's queue depth).
@@ -349,10 +339,8 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
       return ds;
     };
   const auto t0 = std::chrono::steady_clock::now();
-  const long faults0 = minor_faults();
   const std::vector<det::ClassDetection> found = keep(models_->detect(scene, params_.detector));
   last_detect_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const long faults = minor_faults() - faults0;
 
   const std_msgs::msg::Header & header = image->header;
   auto out3 = std::make_unique<vision_msgs::msg::Detection3DArray>();
@@ -393,8 +381,8 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
     baseline_pub_->publish(to_2d(keep(std::move(base)), header));
   }
   ++scenes_;
-  MANTIS_INFO(get_logger(), "scene {}: {} detection(s) by {} in {:.3f} s ({} page faults in the process)",
-    scenes_, found.size(), params_.detector, last_detect_s_, faults);
+  MANTIS_INFO(get_logger(), "scene {}: {} detection(s) by {} in {:.3f} s", scenes_, found.size(),
+    params_.detector, last_detect_s_);
 }
 
 }  // namespace mantis_detection
