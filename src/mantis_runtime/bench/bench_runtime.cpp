@@ -36,6 +36,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <string_view>
 #include <thread>
@@ -168,6 +169,13 @@ int run_echo() {
   auto ping = node->create_subscription<Image>(
       "/bench/ping", pingpong_qos(),
       [&](std::unique_ptr<Image> m) { pong->publish(std::move(m)); });
+  // The same answered on the middleware's thread (ddsperf's listener mode).
+  mantis::SubscriptionOptions on_mw;
+  on_mw.deliver_on_middleware_thread = true;
+  auto pong_mw = node->create_publisher<Image>("/bench/pong_mw", pingpong_qos());
+  auto ping_mw = node->create_subscription<Image>(
+      "/bench/ping_mw", pingpong_qos(), [&](std::unique_ptr<Image> m) { pong_mw->publish(std::move(m)); },
+      on_mw);
   // Throughput sink: reports bytes/s measured between first and last sample.
   std::atomic<std::uint64_t> bytes{0};
   std::atomic<std::int64_t> first_ns{0}, last_ns{0};
@@ -202,6 +210,8 @@ struct Row {
   double intra_p50 = 0, intra_p99 = 0, intra_xthread_p50 = 0;
   double inter_p50 = 0, inter_mb_s = 0;
   std::size_t inter_samples = 0;
+  double inter_listener_p50 = 0;  // both sides deliver on the middleware thread
+  std::size_t inter_listener_samples = 0;
   double ddsperf_p50 = 0, ddsperf_waitset_p50 = 0, ddsperf_mb_s = 0;  // round trips
   std::size_t ddsperf_samples = 0, ddsperf_waitset_samples = 0;
 };
@@ -302,6 +312,73 @@ InterResult measure_inter(std::size_t cdr_bytes, mantis::Node& node, mantis::Exe
   const auto deadline = Clock::now() + 5s;
   while (!have_rate && Clock::now() < deadline) exec.spin_once(100ms);
   r.mb_s = static_cast<double>(rate.load()) / 1e6;
+  return r;
+}
+
+// Round trips with delivery on the middleware thread at both ends (SubscriptionOptions::
+// deliver_on_middleware_thread), as ddsperf's listener mode: the pong's callback, on the
+// middleware's receive thread, timestamps it and writes the next ping. {rtt p50, samples}.
+InterResult measure_inter_listener(std::size_t cdr_bytes, mantis::Node& node, double seconds) {
+  auto pub = node.create_publisher<Image>("/bench/ping_mw", pingpong_qos());
+  constexpr std::size_t kWarmup = 3;
+  constexpr std::size_t kMax = 100000;
+  std::vector<double> rtt;
+  rtt.reserve(kMax);
+  std::mutex mutex;  // guards t0, rtt, stop, pongs
+  Clock::time_point t0;
+  bool stop = false;
+  std::size_t pongs = 0;
+  const auto send_locked = [&] {
+    auto img = make_image_cdr(cdr_bytes);
+    t0 = Clock::now();
+    pub->publish(std::move(img));
+  };
+  mantis::SubscriptionOptions on_mw;
+  on_mw.deliver_on_middleware_thread = true;
+  auto sub = node.create_subscription<Image>(
+      "/bench/pong_mw", pingpong_qos(),
+      [&](std::shared_ptr<const Image>) {
+        const auto now = Clock::now();
+        std::lock_guard<std::mutex> lock(mutex);
+        if (pongs++ >= kWarmup) rtt.push_back(std::chrono::duration<double, std::micro>(now - t0).count());
+        if (!stop && rtt.size() < kMax) send_locked();
+      },
+      on_mw);
+  if (!pub->wait_for_matched(1, 10s) || !sub->wait_for_matched(1, 10s)) {
+    throw std::runtime_error("echo process did not match within 10 s (middleware-thread ping/pong)");
+  }
+  const auto t_end = Clock::now() + std::chrono::duration<double>(seconds);
+  std::size_t last = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    send_locked();
+  }
+  // A ping or pong lost (keep_last 1 under load) ends the chain: after 2 s without progress
+  // the main thread sends another.
+  auto last_progress = Clock::now();
+  for (;;) {
+    std::this_thread::sleep_for(20ms);
+    std::lock_guard<std::mutex> lock(mutex);
+    if ((Clock::now() >= t_end && rtt.size() >= 20) || rtt.size() >= kMax) {
+      stop = true;
+      break;
+    }
+    if (pongs != last) {
+      last = pongs;
+      last_progress = Clock::now();
+    } else if (Clock::now() - last_progress > 2s) {
+      if (Clock::now() >= t_end + 10s) {
+        stop = true;
+        break;
+      }
+      send_locked();
+      last_progress = Clock::now();
+    }
+  }
+  sub.reset();  // returns once a delivery in progress is done
+  InterResult r;
+  r.p50 = percentile(rtt, 0.5);
+  r.samples = rtt.size();
   return r;
 }
 
@@ -479,13 +556,16 @@ int main(int argc, char** argv) {
       row.cdr_bytes = ddsperf_cdr_bytes(bytes);
       std::cerr << "size " << bytes << ": intra..." << std::flush;
       measure_intra(row, iterations);
-      std::vector<double> p50, mb, dl, dw, dmb;
+      std::vector<double> p50, pl, mb, dl, dw, dmb;
       for (int r = 0; r < repeat; ++r) {
         std::cerr << " inter..." << std::flush;
         const InterResult ir = measure_inter(row.cdr_bytes, *node, exec, seconds);
         p50.push_back(ir.p50);
         mb.push_back(ir.mb_s);
         row.inter_samples += ir.samples;
+        const InterResult il = measure_inter_listener(row.cdr_bytes, *node, seconds);
+        pl.push_back(il.p50);
+        row.inter_listener_samples += il.samples;
         if (!no_ddsperf) {
           std::cerr << " ddsperf..." << std::flush;
           const PingResult l = ddsperf_pingpong(bytes, "listener", domain + 1, seconds, ddsperf_env);
@@ -498,6 +578,7 @@ int main(int argc, char** argv) {
         }
       }
       row.inter_p50 = median(p50);
+      row.inter_listener_p50 = median(pl);
       row.inter_mb_s = median(mb);
       row.ddsperf_p50 = median(dl);
       row.ddsperf_waitset_p50 = median(dw);
@@ -517,6 +598,9 @@ int main(int argc, char** argv) {
                 << ", \"intra_xthread_p50_us\": " << r.intra_xthread_p50
                 << ", \"inter_p50_us\": " << r.inter_p50 << ", \"inter_mb_s\": " << r.inter_mb_s
                 << ", \"inter_roundtrips\": " << r.inter_samples
+                << ", \"inter_listener_p50_us\": " << r.inter_listener_p50
+                << ", \"inter_listener_roundtrips\": " << r.inter_listener_samples
+                << ", \"inter_listener_vs_ddsperf\": " << ratio(r.inter_listener_p50, r.ddsperf_p50)
                 << ", \"ddsperf_p50_us\": " << r.ddsperf_p50 << ", \"ddsperf_mb_s\": " << r.ddsperf_mb_s
                 << ", \"ddsperf_roundtrips\": " << r.ddsperf_samples
                 << ", \"ddsperf_waitset_p50_us\": " << r.ddsperf_waitset_p50
@@ -531,7 +615,9 @@ int main(int argc, char** argv) {
               << ", \"latency\": \"inter_p50_us and ddsperf_*p50_us are round-trip medians (ddsperf prints half "
                  "the round trip; doubled here); ddsperf_p50_us is ddsperf's default listener mode (pong "
                  "answered in Cyclone's receive thread), ddsperf_waitset_p50_us its waitset mode (a woken "
-                 "thread answers, as an executor); same CDR size, reliable keep_last 1 volatile, same "
+                 "thread answers, as an executor); inter_listener_p50_us: ours with both callbacks on the "
+                 "middleware thread (SubscriptionOptions::deliver_on_middleware_thread), as ddsperf's "
+                 "listener mode; same CDR size, reliable keep_last 1 volatile, same "
                  "CYCLONEDDS_URI\", \"cyclonedds_uri\": \""
               << json_escape(uri) << "\"}\n";
     return 0;
@@ -539,15 +625,18 @@ int main(int argc, char** argv) {
   std::printf("rmw %s, executor wait spin %d us, ping/pong keep_last %d (ddsperf: 1); round trips "
               "(ddsperf's half-RTT doubled); same Cyclone config and CDR size\n",
               rmw_name.c_str(), spin_us, g_depth);
-  std::printf("%9s %9s %9s %9s %10s %11s %11s %7s %7s %9s %9s %6s\n", "bytes", "intra p50", "intra p99",
-              "intra-xthr", "inter RTT", "ddsperf-L", "ddsperf-W", "x L", "x W", "inter MB/s", "ddsp MB/s",
-              "x MB/s");
+  std::printf("%9s %9s %9s %9s %10s %10s %11s %11s %7s %7s %9s %9s %6s\n", "bytes", "intra p50", "intra p99",
+              "intra-xthr", "inter RTT", "inter-L", "ddsperf-L", "ddsperf-W", "L/L", "W/W", "inter MB/s",
+              "ddsp MB/s", "x MB/s");
   for (const Row& r : rows) {
-    std::printf("%9zu %9.2f %9.2f %10.2f %10.1f %11.1f %11.1f %7.2f %7.2f %9.1f %9.1f %6.2f\n", r.bytes,
-                r.intra_p50, r.intra_p99, r.intra_xthread_p50, r.inter_p50, r.ddsperf_p50,
-                r.ddsperf_waitset_p50, ratio(r.inter_p50, r.ddsperf_p50), ratio(r.inter_p50, r.ddsperf_waitset_p50),
-                r.inter_mb_s, r.ddsperf_mb_s, ratio(r.inter_mb_s, r.ddsperf_mb_s));
+    std::printf("%9zu %9.2f %9.2f %10.2f %10.1f %10.1f %11.1f %11.1f %7.2f %7.2f %9.1f %9.1f %6.2f\n", r.bytes,
+                r.intra_p50, r.intra_p99, r.intra_xthread_p50, r.inter_p50, r.inter_listener_p50, r.ddsperf_p50,
+                r.ddsperf_waitset_p50, ratio(r.inter_listener_p50, r.ddsperf_p50),
+                ratio(r.inter_p50, r.ddsperf_waitset_p50), r.inter_mb_s, r.ddsperf_mb_s,
+                ratio(r.inter_mb_s, r.ddsperf_mb_s));
   }
-  std::printf("(us; L = ddsperf listener mode, its default; W = waitset mode; x = inter / ddsperf)\n");
+  std::printf("(us; inter RTT: executor delivery; inter-L: delivery on the middleware thread at both ends; "
+              "ddsperf-L: its listener mode (default), ddsperf-W: waitset mode; L/L = inter-L / ddsperf-L, "
+              "W/W = inter RTT / ddsperf-W)\n");
   return 0;
 }

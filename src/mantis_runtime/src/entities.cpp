@@ -127,16 +127,21 @@ SubscriptionBase::SubscriptionBase(std::shared_ptr<detail::NodeBase> node,
       topic_(node_->resolve(topic, "topic")),
       type_(&type),
       qos_(validated(qos)),
-      intra_process_(intra_process) {
+      intra_process_(intra_process),
+      middleware_delivery_(options.deliver_on_middleware_thread) {
   rmw::ReaderOptions ro;
   ro.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
   ro.ignore_local = intra_process;
   reader_ = node_->context().participant().create_reader(to_dds_topic(topic_),
                                                          std::string(type.dds_name), qos_, ro);
-  reader_->set_on_data_available([this] {
-    dds_ready_.store(true);
-    node_->notify();
-  });
+  if (middleware_delivery_) {
+    dds_ready_.store(false);  // the executor never takes from DDS (start_middleware_delivery)
+  } else {
+    reader_->set_on_data_available([this] {
+      dds_ready_.store(true);
+      node_->notify();
+    });
+  }
   if (intra_process) ipc_topic_ = node_->context().intra_process().topic(topic_);
   node_->add_endpoint(reader_->gid(), false);
 }
@@ -165,6 +170,7 @@ bool SubscriptionBase::try_claim() { return dds_ready_.load() || has_queued(); }
 
 void SubscriptionBase::execute() {
   if (dispatch_queued()) return;
+  if (middleware_delivery_) return;
   dds_ready_.store(false);
   // Deserialised straight from the middleware's copy of the sample (no
   // intermediate buffer). Several samples may wait behind one notification,
@@ -173,6 +179,39 @@ void SubscriptionBase::execute() {
     dds_ready_.store(true);
     dispatch_bytes(data, size, to_info(info));
   });
+}
+
+void SubscriptionBase::start_middleware_delivery() {
+  if (!middleware_delivery_) return;
+  reader_->set_on_data_available([this] { drain_middleware(); });
+  drain_middleware();  // what arrived before the listener was set
+}
+
+void SubscriptionBase::stop_middleware_delivery() {
+  if (middleware_delivery_) reader_->set_on_data_available(nullptr);
+}
+
+void SubscriptionBase::drain_middleware() {
+  std::lock_guard<std::mutex> lock(delivery_mutex_);
+  bool more = true;
+  while (more) {
+    more = false;
+    try {
+      more = reader_->take_in_place([this](const std::uint8_t* data, std::size_t size,
+                                           const rmw::SampleInfo& info) {
+        dispatch_bytes(data, size, to_info(info));
+      });
+    } catch (const std::exception& e) {
+      more = true;  // that sample is gone; go on with the next
+      MANTIS_ERROR_THROTTLE(node_->logger(), 1000,
+                            "subscription on {}: callback on the middleware thread threw: {}", topic_,
+                            e.what());
+    } catch (...) {
+      more = true;
+      MANTIS_ERROR_THROTTLE(node_->logger(), 1000,
+                            "subscription on {}: callback on the middleware thread threw", topic_);
+    }
+  }
 }
 
 void SubscriptionBase::report_bad_sample(const std::string& error) {

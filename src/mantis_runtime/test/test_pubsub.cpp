@@ -2,7 +2,10 @@
 // counts, QoS depth and durability, malformed samples, generic endpoints.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "mantis_runtime/mantis.hpp"
 #include "sensor_msgs/msg/image.hpp"
@@ -279,6 +282,50 @@ TEST_F(PubSub, NonIntraProcessNodeStillReceivesThroughDds) {
   pub->publish(make_image(1));
   ASSERT_TRUE(spin_until(*exec_, [&] { return got == 1; }));
   EXPECT_EQ(pub->serialization_count(), 1u);
+}
+
+// deliver_on_middleware_thread: DDS samples reach the callback with no executor spinning, in
+// order, each once; an exception from the callback loses that sample only; after the
+// subscription is gone nothing more is delivered.
+TEST_F(PubSub, MiddlewareThreadDeliveryNeedsNoExecutor) {
+  const std::string topic = unique("mw_thread");
+  mantis::SubscriptionOptions so;
+  so.deliver_on_middleware_thread = true;
+  so.use_intra_process_comms = false;  // through DDS although the publisher is in this process
+  std::mutex mutex;
+  std::vector<std::uint32_t> ids;
+  std::atomic<int> calls{0};
+  auto sub = node_->create_subscription<Image>(
+      topic, mantis::QoS(50).reliable(),
+      [&](std::unique_ptr<Image> m) {
+        ++calls;
+        if (m->width == 3) throw std::runtime_error("bad sample 3");
+        std::lock_guard<std::mutex> lock(mutex);
+        ids.push_back(m->width);
+      },
+      so);
+  auto pub = node_->create_publisher<Image>(topic, mantis::QoS(50).reliable());
+  ASSERT_TRUE(pub->wait_for_matched(1, 5s));
+  for (std::uint32_t i = 1; i <= 20; ++i) pub->publish(make_image(i));
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (calls < 20 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(calls.load(), 20);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::vector<std::uint32_t> expected;
+    for (std::uint32_t i = 1; i <= 20; ++i) {
+      if (i != 3) expected.push_back(i);
+    }
+    EXPECT_EQ(ids, expected);
+  }
+  EXPECT_EQ(sub->received_count(), 20u);
+  // The executor has nothing of it to run.
+  exec_->spin_some();
+  EXPECT_EQ(calls.load(), 20);
+  sub.reset();
+  pub->publish(make_image(21));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(calls.load(), 20);
 }
 
 TEST_F(PubSub, TopicNamesAreResolvedAndRemapped) {

@@ -34,6 +34,15 @@ struct SubscriptionOptions {
   std::string user_data;
   /// Override the node's use_intra_process_comms for this subscription.
   std::optional<bool> use_intra_process_comms;
+  /// Listener-driven delivery (advanced, off by default): samples that come through DDS (from
+  /// other processes, or from this process's publishers when intra-process delivery is off) are
+  /// taken and handed to the callback on the middleware's own thread the moment they arrive -- a
+  /// DDS listener, as ddsperf's default mode -- instead of waking an executor: no thread switch,
+  /// the lowest latency. The callback then runs outside executors and callback groups,
+  /// concurrently with them: keep it short, non-blocking and thread-safe (while it runs, that
+  /// middleware thread delivers nothing else). An exception from it is logged and the sample
+  /// dropped. Intra-process (zero-copy) deliveries still run on the executor.
+  bool deliver_on_middleware_thread = false;
 };
 
 /// Type-independent part: DDS reader, readiness, counters.
@@ -68,6 +77,12 @@ class SubscriptionBase : public detail::Executable {
                               const MessageInfo& info) = 0;
   void report_bad_sample(const std::string& error);
   void queued_notify() { node_->notify(); }
+  /// With deliver_on_middleware_thread: hands DDS samples to the callback on the middleware's
+  /// thread from now on (and those already waiting, on this thread). Called by Subscription<T>
+  /// once it is fully constructed; stop_middleware_delivery() before it is destroyed (returns
+  /// after a delivery in progress has finished).
+  void start_middleware_delivery();
+  void stop_middleware_delivery();
 
   std::string topic_;
   const mantis_interfaces::TypeInfo* type_;
@@ -80,6 +95,11 @@ class SubscriptionBase : public detail::Executable {
   std::atomic<std::uint64_t> received_{0};
 
  private:
+  /// Takes and dispatches every waiting DDS sample (middleware-thread delivery).
+  void drain_middleware();
+
+  const bool middleware_delivery_;
+  std::mutex delivery_mutex_;  ///< one drain at a time (the middleware's thread or start's)
   rmw::SerializedSample sample_;
   std::mutex sample_mutex_;
 };
@@ -156,9 +176,12 @@ class Subscription : public SubscriptionBase, public detail::IpcSubscription<T> 
       : SubscriptionBase(std::move(node), topic, mantis_interfaces::type_info<T>(), qos, options,
                          intra_process),
         detail::IpcSubscription<T>(&mantis_interfaces::type_info<T>(), qos.profile()),
-        callback_(std::move(callback)) {}
+        callback_(std::move(callback)) {
+    if (options.deliver_on_middleware_thread) start_middleware_delivery();
+  }
 
   ~Subscription() override {
+    stop_middleware_delivery();
     if (ipc_topic_) ipc_topic_->remove_subscription(this);
   }
 
