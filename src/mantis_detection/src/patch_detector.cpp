@@ -61,6 +61,31 @@ void validate(const PatchDetectorParams & p)
 namespace
 {
 
+/// The tests of PatchDetector::passes_pruning on a window's valid depth samples `v` (reordered)
+/// out of `total` sampled pixels: enough valid samples, enough within surface_band of their
+/// median, and a metric size at the median depth within the limits.
+bool surface_and_size_pass(std::vector<float> & v, int total, const DepthPruningParams & q, cv::Size window,
+  double scale, double fx, double fy)
+{
+  if (v.size() < q.min_valid_fraction * total || v.empty()) {
+    return false;
+  }
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  const double med = v[mid];
+  int near = 0;
+  for (float d : v) {
+    near += std::abs(d - med) <= q.surface_band ? 1 : 0;
+  }
+  if (near < q.min_surface_fraction * total) {
+    return false;
+  }
+  const double width = window.width / scale * med / fx;
+  const double height = window.height / scale * med / fy;
+  return width >= q.min_width && width <= q.max_width && height >= q.min_height &&
+         height <= q.max_height;
+}
+
 /// Pixel rows of window top-left positions per band in detect().
 constexpr int kBandRows = 48;
 
@@ -457,24 +482,7 @@ private:
         }
       }
     }
-    const int total = cw_ * ch_;
-    if (v.size() < q_.min_valid_fraction * total || v.empty()) {
-      return false;
-    }
-    const std::size_t mid = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-    const double med = v[mid];
-    int near = 0;
-    for (float d : v) {
-      near += std::abs(d - med) <= q_.surface_band ? 1 : 0;
-    }
-    if (near < q_.min_surface_fraction * total) {
-      return false;
-    }
-    const double width = window_.width / scale_ * med / fx_;
-    const double height = window_.height / scale_ * med / fy_;
-    return width >= q_.min_width && width <= q_.max_width && height >= q_.min_height &&
-           height <= q_.max_height;
+    return surface_and_size_pass(v, cw_ * ch_, q_, window_, scale_, fx_, fy_);
   }
 
   DepthPruningParams q_;
@@ -620,23 +628,7 @@ bool PatchDetector::passes_pruning(const cv::Mat & depth, cv::Rect window, doubl
       }
     }
   }
-  if (v.size() < q.min_valid_fraction * total || v.empty()) {
-    return false;
-  }
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double med = v[mid];
-  int near = 0;
-  for (float d : v) {
-    near += std::abs(d - med) <= q.surface_band ? 1 : 0;
-  }
-  if (near < q.min_surface_fraction * total) {
-    return false;
-  }
-  const double width = window.width / scale * med / fx;
-  const double height = window.height / scale * med / fy;
-  return width >= q.min_width && width <= q.max_width && height >= q.min_height &&
-         height <= q.max_height;
+  return surface_and_size_pass(v, total, q, window.size(), scale, fx, fy);
 }
 
 PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
