@@ -30,20 +30,26 @@ using composition_interfaces::srv::LoadNode;
 using composition_interfaces::srv::UnloadNode;
 constexpr const char * kSuffix = "/_container/list_nodes";
 
-// Containers: nodes serving <name>/_container/list_nodes. Waits a little for discovery.
-std::vector<std::string> containers(mantis::Node & node, std::chrono::milliseconds settle)
+// Containers: nodes serving <name>/_container/list_nodes. Waits `settle` for discovery, then,
+// while none is seen, up to `patience` more (discovery is slow on a loaded machine).
+std::vector<std::string> containers(mantis::Node & node, std::chrono::milliseconds settle,
+  std::chrono::milliseconds patience)
 {
   std::this_thread::sleep_for(settle);
-  std::vector<std::string> out;
-  for (const auto & [service, types] : node.get_service_names_and_types()) {
-    const std::string suffix = kSuffix;
-    if (service.size() > suffix.size() &&
-      service.compare(service.size() - suffix.size(), suffix.size(), suffix) == 0)
-    {
-      out.push_back(service.substr(0, service.size() - suffix.size()));
+  const auto deadline = std::chrono::steady_clock::now() + patience;
+  for (;;) {
+    std::vector<std::string> out;
+    for (const auto & [service, types] : node.get_service_names_and_types()) {
+      const std::string suffix = kSuffix;
+      if (service.size() > suffix.size() &&
+        service.compare(service.size() - suffix.size(), suffix.size(), suffix) == 0)
+      {
+        out.push_back(service.substr(0, service.size() - suffix.size()));
+      }
     }
+    if (!out.empty() || std::chrono::steady_clock::now() >= deadline) {return out;}
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  return out;
 }
 
 template<class S>
@@ -71,7 +77,7 @@ int main(int argc, char ** argv)
   CLI::App app{"Inspect and change the components of running containers (as ros2 component)."};
   app.require_subcommand(1);
   double timeout = 10.0;
-  app.add_option("--timeout", timeout, "seconds to wait for a container's answer")->default_val(10.0);
+  app.add_option("--timeout", timeout, "seconds to wait for a container: to discover one (list) and for its answer")->default_val(10.0);
   auto * list = app.add_subcommand("list", "List containers and their components");
   std::string only;
   list->add_option("container", only, "only this container (e.g. /perception)");
@@ -125,7 +131,9 @@ int main(int argc, char ** argv)
     try {
       if (*list) {
         std::vector<std::string> found = only.empty() ?
-          containers(*node, std::chrono::milliseconds(1500)) : std::vector<std::string>{only};
+          containers(*node, std::chrono::milliseconds(1500),
+          std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::duration<double>(timeout))) :
+          std::vector<std::string>{only};
         for (const std::string & c : found) {
           std::cout << c << "\n";
           auto res = call<ListNodes>(*node, exec, c + kSuffix, ListNodes::Request{}, timeout);
