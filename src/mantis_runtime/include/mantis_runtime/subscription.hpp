@@ -41,7 +41,9 @@ struct SubscriptionOptions {
   /// the lowest latency. The callback then runs outside executors and callback groups,
   /// concurrently with them: keep it short, non-blocking and thread-safe (while it runs, that
   /// middleware thread delivers nothing else). An exception from it is logged and the sample
-  /// dropped. Intra-process (zero-copy) deliveries still run on the executor.
+  /// dropped. Intra-process (zero-copy) deliveries still run on the executor. Meant for small
+  /// samples: publishing a large (fragmented, > 62 kB) reply from such a callback writes it from
+  /// the receive thread and stalls round trips by milliseconds (so does ddsperf's listener mode).
   bool deliver_on_middleware_thread = false;
 };
 
