@@ -2,6 +2,7 @@
 //   mantis-fusion upsample --image I --depth D --out O [--scale K]
 //   mantis-fusion eval-middlebury DIR [--json]
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -25,59 +27,66 @@ namespace {
 using mantis_fusion::MrfBudget;
 using mantis_fusion::MrfParams;
 
-void add_mrf_options(CLI::App& app, MrfParams& p, double& max_seconds, long& max_iterations) {
-  app.add_option("--lambda", p.smoothness_weight, "smoothness weight (MrfParams.smoothness_weight)")
-      ->capture_default_str();
-  app.add_option("--lambda-exponent", p.smoothness_scale_exponent, "exponent of the scale in the per-pixel smoothness weight")
-      ->capture_default_str();
-  app.add_option("--noise-sigma", p.noise_sigma, "measurement noise sigma in depth units (0 = estimate)")
-      ->capture_default_str();
-  app.add_option("--data-huber", p.data_huber, "data Huber threshold, in noise sigmas")->capture_default_str();
-  app.add_option("--smooth-huber", p.smooth_huber, "second-difference Huber threshold, in noise sigmas")
-      ->capture_default_str();
-  app.add_option("--edge-sigma", p.edge_sigma, "colour difference (8-bit) scale of the edge weights")
-      ->capture_default_str();
-  app.add_option("--guide-blur", p.guide_blur_sigma, "Gaussian blur (pixels) of the guide before edge weights")
-      ->capture_default_str();
-  app.add_option("--min-edge-weight", p.min_edge_weight, "lower bound of edge weights")->capture_default_str();
-  app.add_option("--first-order", p.first_order_weight,
+/// Registers the MrfParams options on `app` (bound to p) and returns them.
+std::vector<CLI::Option*> add_mrf_param_options(CLI::App& app, MrfParams& p) {
+  std::vector<CLI::Option*> opts;
+  opts.push_back(app.add_option("--lambda", p.smoothness_weight, "smoothness weight (MrfParams.smoothness_weight)")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--lambda-exponent", p.smoothness_scale_exponent, "exponent of the scale in the per-pixel smoothness weight")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--noise-sigma", p.noise_sigma, "measurement noise sigma in depth units (0 = estimate)")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--data-huber", p.data_huber, "data Huber threshold, in noise sigmas")->capture_default_str());
+  opts.push_back(app.add_option("--smooth-huber", p.smooth_huber, "second-difference Huber threshold, in noise sigmas")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--edge-sigma", p.edge_sigma, "colour difference (8-bit) scale of the edge weights")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--guide-blur", p.guide_blur_sigma, "Gaussian blur (pixels) of the guide before edge weights")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--min-edge-weight", p.min_edge_weight, "lower bound of edge weights")->capture_default_str());
+  opts.push_back(app.add_option("--first-order", p.first_order_weight,
                  "weight of the optional edge-weighted Huber first-difference term (0 = second order only)")
-      ->capture_default_str();
-  app.add_option("--first-order-exponent", p.first_order_scale_exponent,
+      ->capture_default_str());
+  opts.push_back(app.add_option("--first-order-exponent", p.first_order_scale_exponent,
                  "exponent of the scale in the per-pixel first-difference weight")
-      ->capture_default_str();
-  app.add_option("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas")
-      ->capture_default_str();
+      ->capture_default_str());
+  opts.push_back(app.add_option("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas")
+      ->capture_default_str());
   static const std::map<std::string, MrfParams::Model> kModels{{"irls", MrfParams::Model::kSecondOrderIrls},
                                                                   {"tgv", MrfParams::Model::kAnisotropicTgv}};
-  app.add_option("--model", p.model,
+  opts.push_back(app.add_option("--model", p.model,
                  "energy model: irls (second differences, IRLS + PCG) or tgv (anisotropic TGV, primal-dual)")
-      ->transform(CLI::CheckedTransformer(kModels, CLI::ignore_case));
-  app.add_option("--tgv-alpha1", p.tgv_alpha1, "TGV: weight of |S (grad u - w)|")->capture_default_str();
-  app.add_option("--tgv-alpha0", p.tgv_alpha0, "TGV: weight of |grad w| (slope field)")->capture_default_str();
-  app.add_option("--tgv-huber", p.tgv_huber, "TGV: Huber width of both norms, in noise sigmas")->capture_default_str();
-  app.add_option("--tgv-data-weight", p.tgv_data_weight, "TGV: data weight per measurement")->capture_default_str();
-  app.add_option("--tgv-data-exponent", p.tgv_data_scale_exponent,
+      ->transform(CLI::CheckedTransformer(kModels, CLI::ignore_case)));
+  opts.push_back(app.add_option("--tgv-alpha1", p.tgv_alpha1, "TGV: weight of |S (grad u - w)|")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-alpha0", p.tgv_alpha0, "TGV: weight of |grad w| (slope field)")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-huber", p.tgv_huber, "TGV: Huber width of both norms, in noise sigmas")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-data-weight", p.tgv_data_weight, "TGV: data weight per measurement")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-data-exponent", p.tgv_data_scale_exponent,
                  "TGV: exponent of the scale in the data weight")
-      ->capture_default_str();
-  app.add_option("--tgv-beta", p.tgv_tensor_beta, "TGV: tensor across-edge weight exp(-beta |grad I|^gamma)")
-      ->capture_default_str();
-  app.add_option("--tgv-gamma", p.tgv_tensor_gamma, "TGV: tensor exponent gamma")->capture_default_str();
-  app.add_option("--tgv-min", p.tgv_tensor_min, "TGV: lower bound of the across-edge weight")->capture_default_str();
-  app.add_option("--tgv-warm-start", p.tgv_warm_start_iterations,
+      ->capture_default_str());
+  opts.push_back(app.add_option("--tgv-beta", p.tgv_tensor_beta, "TGV: tensor across-edge weight exp(-beta |grad I|^gamma)")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--tgv-gamma", p.tgv_tensor_gamma, "TGV: tensor exponent gamma")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-min", p.tgv_tensor_min, "TGV: lower bound of the across-edge weight")->capture_default_str());
+  opts.push_back(app.add_option("--tgv-warm-start", p.tgv_warm_start_iterations,
                  "TGV: IRLS CG iterations of the second-order model before the primal-dual solver")
-      ->capture_default_str();
-  app.add_option("--tgv-check-every", p.tgv_iterations_per_check, "TGV: primal-dual iterations per energy check")
-      ->capture_default_str();
-  app.add_option("--tgv-step-ratio", p.tgv_step_ratio, "TGV: primal/dual step-size ratio (convergence speed; the minimiser does not depend on it)")
-      ->capture_default_str();
-  app.add_option("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting")
-      ->capture_default_str();
-  app.add_option("--coarse-iterations", p.coarse_outer_iterations, "IRLS iterations on each coarse level")
-      ->capture_default_str();
-  app.add_option("--tolerance", p.convergence_tolerance, "relative energy decrease that counts as converged")
-      ->capture_default_str();
-  app.add_option("--threads", p.threads, "solver threads (0 = OpenMP default)")->capture_default_str();
+      ->capture_default_str());
+  opts.push_back(app.add_option("--tgv-check-every", p.tgv_iterations_per_check, "TGV: primal-dual iterations per energy check")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--tgv-step-ratio", p.tgv_step_ratio, "TGV: primal/dual step-size ratio (convergence speed; the minimiser does not depend on it)")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--coarse-iterations", p.coarse_outer_iterations, "IRLS iterations on each coarse level")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--tolerance", p.convergence_tolerance, "relative energy decrease that counts as converged")
+      ->capture_default_str());
+  opts.push_back(app.add_option("--threads", p.threads, "solver threads (0 = OpenMP default)")->capture_default_str());
+  return opts;
+}
+
+void add_mrf_options(CLI::App& app, MrfParams& p, double& max_seconds, long& max_iterations) {
+  add_mrf_param_options(app, p);
   app.add_option("--max-seconds", max_seconds, "time budget of the solver in seconds (default: unbounded)");
   app.add_option("--max-iterations", max_iterations,
                  "full-scale CG iteration budget of the solver (machine-independent; 0 = unbounded)")
@@ -215,9 +224,12 @@ int main(int argc, char** argv) {
 
   // Defaults of the evaluation: the parameter set tuned on this benchmark (see middlebury.hpp);
   // every --option overrides its field.
+  // Each factor's tuned set is middlebury_mrf_params(factor); the options given on the command line
+  // are re-applied on top of it (ev_params only collects them; its defaults shown by --help are the
+  // factor-independent base set).
   MrfParams ev_params = mantis_fusion::middlebury_mrf_params();
   double ev_seconds = std::numeric_limits<double>::infinity();
-  long ev_iterations = mantis_fusion::middlebury_mrf_iterations();  // default budget: reproducible on any machine
+  long ev_iterations = 0;  // default: each factor's tuned budget (reproducible on any machine)
   std::string dir;
   bool json = false;
   bool baselines_only = false;
@@ -234,7 +246,11 @@ int main(int argc, char** argv) {
   ev->add_option("--crop", crop, "evaluate a centred crop of this many pixels (0 = full images)");
   ev->add_option("--scenes", scenes, "scenes to evaluate")->capture_default_str();
   ev->add_option("--factors", factors, "upsampling factors to evaluate")->capture_default_str();
-  add_mrf_options(*ev, ev_params, ev_seconds, ev_iterations);
+  const std::vector<CLI::Option*> ev_mrf_options = add_mrf_param_options(*ev, ev_params);
+  ev->add_option("--max-seconds", ev_seconds, "time budget of the solver in seconds per case (default: unbounded)");
+  ev->add_option("--max-iterations", ev_iterations,
+                 "full-scale CG iteration budget per case (default: the tuned budget of each factor, "
+                 "middlebury_mrf_iterations(factor); 0 = unbounded)");
 
   CLI11_PARSE(app, argc, argv);
   spdlog::set_default_logger(spdlog::stderr_color_mt("mantis-fusion"));
@@ -244,8 +260,28 @@ int main(int argc, char** argv) {
                           make_budget(up_seconds, up_iterations));
     }
     mantis_fusion::MiddleburyOptions opt;
-    opt.mrf = ev_params;
-    opt.mrf_budget = make_budget(ev_seconds, ev_iterations);
+    // The MRF options given, as arguments to re-parse onto each factor's set (CLI11 parses a
+    // reversed vector).
+    std::vector<std::string> given;
+    for (const CLI::Option* o : ev_mrf_options) {
+      for (const std::string& r : o->results()) {
+        given.push_back(o->get_name());
+        given.push_back(r);
+      }
+    }
+    std::reverse(given.begin(), given.end());
+    opt.mrf_params = [given](int factor) {
+      MrfParams p = mantis_fusion::middlebury_mrf_params(factor);
+      CLI::App overrides;
+      add_mrf_param_options(overrides, p);
+      std::vector<std::string> args = given;
+      overrides.parse(args);
+      return p;
+    };
+    const bool iterations_given = ev->count("--max-iterations") > 0;
+    opt.mrf_budget = [=](int factor) {
+      return make_budget(ev_seconds, iterations_given ? ev_iterations : mantis_fusion::middlebury_mrf_iterations(factor));
+    };
     opt.run_mrf = !baselines_only;
     opt.crop = crop;
     opt.scenes = scenes;

@@ -38,6 +38,57 @@ MrfParams middlebury_mrf_params() {
 
 long middlebury_mrf_iterations() { return 1100; }
 
+namespace {
+
+/// One factor's changes to middlebury_mrf_params() (chosen per factor, see middlebury.hpp).
+struct FactorSet {
+  int factor;
+  double smoothness_weight;   // IRLS model (coarse-to-fine start, warm start)
+  double first_order_weight;  // IRLS model
+  double tgv_alpha1, tgv_alpha0, tgv_huber, tgv_tensor_beta;
+  long warm_start;  // tgv_warm_start_iterations
+  long iterations;  // full-scale budget: warm start + primal-dual iterations
+};
+
+const FactorSet* factor_set(int factor) {
+  static const FactorSet kSets[] = {
+      {2, 0.625, 160.0, 0.633, 160.0, 0.00625, 62.5, 1, 1601},
+      {4, 0.625, 160.0, 0.633, 160.0, 0.0125, 125.0, 1, 401},
+      {8, 5.0, 40.0, 0.267, 160.0, 0.0125, 125.0, 1, 801},
+      {16, 2.5, 40.0, 0.150, 160.0, 0.0125, 125.0, 0, 3200},
+  };
+  for (const FactorSet& s : kSets) {
+    if (s.factor == factor) return &s;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+MrfParams middlebury_mrf_params(int factor) {
+  if (factor < 1) throw std::invalid_argument("middlebury_mrf_params: factor must be >= 1, got " + std::to_string(factor));
+  MrfParams p = middlebury_mrf_params();
+  const FactorSet* s = factor_set(factor);
+  if (s == nullptr) return p;  // no per-factor set: the factor-independent one
+  p.noise_sigma = 5.0;  // the benchmark's noise level, not estimated (see middlebury.hpp)
+  p.smoothness_weight = s->smoothness_weight;
+  p.first_order_weight = s->first_order_weight;
+  p.tgv_alpha1 = s->tgv_alpha1;
+  p.tgv_alpha0 = s->tgv_alpha0;
+  p.tgv_huber = s->tgv_huber;
+  p.tgv_tensor_beta = s->tgv_tensor_beta;
+  p.tgv_warm_start_iterations = s->warm_start;
+  return p;
+}
+
+long middlebury_mrf_iterations(int factor) {
+  if (factor < 1) {
+    throw std::invalid_argument("middlebury_mrf_iterations: factor must be >= 1, got " + std::to_string(factor));
+  }
+  const FactorSet* s = factor_set(factor);
+  return s == nullptr ? middlebury_mrf_iterations() : s->iterations;
+}
+
 double rmse(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.channels() != 1 || b.channels() != 1) {
     throw std::invalid_argument("rmse: images must be single-channel and of equal size");
@@ -53,6 +104,9 @@ MiddleburyReport evaluate_middlebury(const std::string& dir, const MiddleburyOpt
                                      const std::function<void(const MiddleburyCase&)>& progress) {
   if (options.scenes.empty() || options.factors.empty()) {
     throw std::invalid_argument("evaluate_middlebury: scenes and factors must not be empty");
+  }
+  if (options.run_mrf && (!options.mrf_params || !options.mrf_budget)) {
+    throw std::invalid_argument("evaluate_middlebury: mrf_params and mrf_budget must be set when run_mrf is true");
   }
   MiddleburyReport report;
   std::map<std::string, double> log_sum;
@@ -93,8 +147,9 @@ MiddleburyReport evaluate_middlebury(const std::string& dir, const MiddleburyOpt
       if (options.run_mrf) {
         cv::Mat lof;
         lo.convertTo(lof, CV_32F);
-        MrfSolver solver(lof, c, k, options.mrf);
-        const MrfStatus st = solver.solve(options.mrf_budget);
+        const MrfParams params = options.mrf_params(k);
+        MrfSolver solver(lof, c, k, params);
+        const MrfStatus st = solver.solve(options.mrf_budget(k));
         // The MRF result is compared as float (not re-quantised to 8 bits), clamped to [0, 255].
         cv::Mat d = solver.depth();
         cv::min(cv::max(d, 0.0), 255.0, d);

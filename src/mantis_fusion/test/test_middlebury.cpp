@@ -8,23 +8,35 @@
 namespace mf = mantis_fusion;
 
 namespace {
-// Bounds of the shared-data guards below, a little above what the tuned set measured (384x384 crops,
-// one thread: ratios to the guided filter dolls/laundry/reindeer x2 0.800/0.868/0.508, x16
-// 0.750/0.621/0.834, geometric mean 0.718; TGV over IRLS-only at x2 on 256x256 crops: 0.823).
-constexpr double kX2Bound = 0.90;
-constexpr double kX16Bound = 0.87;
-constexpr double kGeomeanBound = 0.75;
-constexpr double kTgvOverIrlsBound = 0.88;
+// Bounds of the shared-data guards below, a little above what the tuned per-factor sets measured
+// (384x384 crops, one thread: ratios to the guided filter dolls/laundry/reindeer x2 0.701/0.739/0.412,
+// x16 0.774/0.543/0.706, geometric mean 0.631; TGV over IRLS-only with the x2 set's fields and budget
+// at x2 on 256x256 crops: 0.557). The factor-independent base set measured x2 0.800/0.868/0.508, x16
+// 0.750/0.621/0.834, geometric mean 0.718, TGV over IRLS-only 0.823.
+constexpr double kX2Bound = 0.78;
+constexpr double kX16Bound = 0.82;
+constexpr double kGeomeanBound = 0.67;
+constexpr double kTgvOverIrlsBound = 0.62;
+
+/// Options with the tuned per-factor sets, solved on one thread (reproducible figures).
+mf::MiddleburyOptions one_thread_options() {
+  mf::MiddleburyOptions opt;
+  opt.mrf_params = [](int factor) {
+    mf::MrfParams p = mf::middlebury_mrf_params(factor);
+    p.threads = 1;
+    return p;
+  };
+  return opt;
+}
 }  // namespace
 
 TEST(Middlebury, CropOfDollsX4MrfBeatsBicubicAndBilinear) {
   const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
   if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
-  mf::MiddleburyOptions opt;
+  mf::MiddleburyOptions opt = one_thread_options();
   opt.scenes = {"dolls"};
   opt.factors = {4};
   opt.crop = 384;
-  opt.mrf.threads = 1;
   const auto report = mf::evaluate_middlebury(dir, opt);
   ASSERT_EQ(report.cases.size(), 1u);
   const auto& r = report.cases[0].rmse;
@@ -35,17 +47,16 @@ TEST(Middlebury, CropOfDollsX4MrfBeatsBicubicAndBilinear) {
 }
 
 TEST(Middlebury, TunedMrfBeatsGuidedFilterOnCropsOfEveryScene) {
-  // Regression guard of the tuned parameter set (middlebury_mrf_params: IRLS warm start, then the
-  // anisotropic TGV primal-dual solver) with its default budget (middlebury_mrf_iterations): centred
-  // 384x384 crops of the three scenes at factors 2 (where the TGV stage does most of the work) and 16.
+  // Regression guard of the tuned per-factor sets (middlebury_mrf_params(factor): coarse-to-fine
+  // start, then the anisotropic TGV primal-dual solver) with their budgets
+  // (middlebury_mrf_iterations(factor)): centred 384x384 crops of the three scenes at factors 2 and 16.
   // Measured ratios to the guided filter are printed; the bounds sit a little above them. The
   // full-image figure is the CLI's (mantis fusion eval-middlebury DIR).
   const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
   if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
-  mf::MiddleburyOptions opt;
+  mf::MiddleburyOptions opt = one_thread_options();
   opt.factors = {2, 16};
   opt.crop = 384;
-  opt.mrf.threads = 1;
   const auto report = mf::evaluate_middlebury(dir, opt);
   ASSERT_EQ(report.cases.size(), 6u);
   for (const auto& c : report.cases) {
@@ -64,12 +75,16 @@ TEST(Middlebury, TgvStageImprovesOnTheIrlsStageAtFactor2) {
   // (same budget), on centred crops at factor 2.
   const std::string dir = std::string(MANTIS_SHARED_DATA_DIR) + "/middlebury_upsampling";
   if (!std::filesystem::exists(dir + "/dolls/gt.png")) GTEST_SKIP() << "real data folder " << dir << " absent";
-  mf::MiddleburyOptions opt;
+  mf::MiddleburyOptions opt = one_thread_options();
   opt.factors = {2};
   opt.crop = 256;
-  opt.mrf.threads = 1;
   const auto tgv = mf::evaluate_middlebury(dir, opt);
-  opt.mrf.model = mf::MrfParams::Model::kSecondOrderIrls;
+  opt.mrf_params = [](int factor) {
+    mf::MrfParams p = mf::middlebury_mrf_params(factor);
+    p.threads = 1;
+    p.model = mf::MrfParams::Model::kSecondOrderIrls;
+    return p;
+  };
   const auto irls = mf::evaluate_middlebury(dir, opt);
   const double g_tgv = tgv.geomean_rmse.at("mrf"), g_irls = irls.geomean_rmse.at("mrf");
   std::printf("x2 crops geomean RMSE: TGV set %.3f, IRLS only %.3f\n", g_tgv, g_irls);
