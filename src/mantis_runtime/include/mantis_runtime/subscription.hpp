@@ -43,7 +43,7 @@ struct SubscriptionOptions {
   /// middleware thread delivers nothing else). An exception from it is logged and the sample
   /// dropped. Intra-process (zero-copy) deliveries still run on the executor. Meant for small
   /// samples: publishing a large (fragmented, > 62 kB) reply from such a callback writes it from
-  /// the receive thread and stalls round trips by milliseconds (so does ddsperf's listener mode).
+  /// the receive thread and makes round trips several times slower than executor delivery.
   bool deliver_on_middleware_thread = false;
 };
 
