@@ -195,21 +195,24 @@ void SubscriptionBase::drain_middleware() {
   std::lock_guard<std::mutex> lock(delivery_mutex_);
   bool more = true;
   while (more) {
-    more = false;
+    // An exception from the callback loses its sample only: go on with the next. One from the
+    // take itself ends this drain (the next notification tries again).
+    bool in_callback = false;
     try {
-      more = reader_->take_in_place([this](const std::uint8_t* data, std::size_t size,
-                                           const rmw::SampleInfo& info) {
+      more = reader_->take_in_place([&](const std::uint8_t* data, std::size_t size,
+                                        const rmw::SampleInfo& info) {
+        in_callback = true;
         dispatch_bytes(data, size, to_info(info));
+        in_callback = false;
       });
     } catch (const std::exception& e) {
-      more = true;  // that sample is gone; go on with the next
-      MANTIS_ERROR_THROTTLE(node_->logger(), 1000,
-                            "subscription on {}: callback on the middleware thread threw: {}", topic_,
-                            e.what());
+      more = in_callback;
+      MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "subscription on {}: {} threw on the middleware thread: {}",
+                            topic_, in_callback ? "the callback" : "taking a sample", e.what());
     } catch (...) {
-      more = true;
-      MANTIS_ERROR_THROTTLE(node_->logger(), 1000,
-                            "subscription on {}: callback on the middleware thread threw", topic_);
+      more = in_callback;
+      MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "subscription on {}: {} threw on the middleware thread",
+                            topic_, in_callback ? "the callback" : "taking a sample");
     }
   }
 }
