@@ -601,8 +601,8 @@ void correlate_avx2(const float * src, std::size_t src_step, int rows, int cols,
 }
 
 /// correlate_avx2 at twice the width (16-float vectors, four accumulators): per output the same
-/// fused multiply-adds in the same order, so the same values; the tail goes 16, 8 (masked) and
-/// one at a time. Used where the CPU has AVX-512F.
+/// fused multiply-adds in the same order, so the same values; blocks of 64 and 32 outputs, the
+/// last up to 31 in masked 16-float vectors. Used where the CPU has AVX-512F.
 __attribute__((target("avx512f,avx2,fma")))
 void correlate_avx512(const float * src, std::size_t src_step, int rows, int cols, const std::ptrdiff_t * offsets,
   const float * coeffs, int nz, float * dst, std::size_t dst_step)
@@ -641,17 +641,15 @@ void correlate_avx512(const float * src, std::size_t src_step, int rows, int col
       _mm512_storeu_ps(d + x, a0);
       _mm512_storeu_ps(d + x + 16, a1);
     }
-    if (x < cols) {
-      // The last (up to 31) outputs: masked 16-float vectors (masked lanes neither load nor store).
-      for (; x < cols; x += 16) {
-        const int left = std::min(16, cols - x);
-        const __mmask16 m = static_cast<__mmask16>((1u << left) - 1u);
-        __m512 a0 = _mm512_setzero_ps();
-        for (int k = 0; k < nz; ++k) {
-          a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, s + offsets[k] + x), _mm512_set1_ps(coeffs[k]), a0);
-        }
-        _mm512_mask_storeu_ps(d + x, m, a0);
+    // The last (up to 31) outputs: masked 16-float vectors (masked lanes neither load nor store).
+    for (; x < cols; x += 16) {
+      const int left = std::min(16, cols - x);
+      const __mmask16 m = static_cast<__mmask16>((1u << left) - 1u);
+      __m512 a0 = _mm512_setzero_ps();
+      for (int k = 0; k < nz; ++k) {
+        a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, s + offsets[k] + x), _mm512_set1_ps(coeffs[k]), a0);
       }
+      _mm512_mask_storeu_ps(d + x, m, a0);
     }
   }
 }

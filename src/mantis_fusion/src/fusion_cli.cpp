@@ -30,58 +30,45 @@ using mantis_fusion::MrfParams;
 /// Registers the MrfParams options on `app` (bound to p) and returns them.
 std::vector<CLI::Option*> add_mrf_param_options(CLI::App& app, MrfParams& p) {
   std::vector<CLI::Option*> opts;
-  opts.push_back(app.add_option("--lambda", p.smoothness_weight, "smoothness weight (MrfParams.smoothness_weight)")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--lambda-exponent", p.smoothness_scale_exponent, "exponent of the scale in the per-pixel smoothness weight")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--noise-sigma", p.noise_sigma, "measurement noise sigma in depth units (0 = estimate)")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--data-huber", p.data_huber, "data Huber threshold, in noise sigmas")->capture_default_str());
-  opts.push_back(app.add_option("--smooth-huber", p.smooth_huber, "second-difference Huber threshold, in noise sigmas")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--edge-sigma", p.edge_sigma, "colour difference (8-bit) scale of the edge weights")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--guide-blur", p.guide_blur_sigma, "Gaussian blur (pixels) of the guide before edge weights")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--min-edge-weight", p.min_edge_weight, "lower bound of edge weights")->capture_default_str());
-  opts.push_back(app.add_option("--first-order", p.first_order_weight,
-                 "weight of the optional edge-weighted Huber first-difference term (0 = second order only)")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--first-order-exponent", p.first_order_scale_exponent,
-                 "exponent of the scale in the per-pixel first-difference weight")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas")
-      ->capture_default_str());
+  // An option bound to one field, its default shown in --help.
+  const auto add = [&](const char* name, auto& field, const char* help) {
+    opts.push_back(app.add_option(name, field, help)->capture_default_str());
+  };
+  add("--lambda", p.smoothness_weight, "smoothness weight (MrfParams.smoothness_weight)");
+  add("--lambda-exponent", p.smoothness_scale_exponent, "exponent of the scale in the per-pixel smoothness weight");
+  add("--noise-sigma", p.noise_sigma, "measurement noise sigma in depth units (0 = estimate)");
+  add("--data-huber", p.data_huber, "data Huber threshold, in noise sigmas");
+  add("--smooth-huber", p.smooth_huber, "second-difference Huber threshold, in noise sigmas");
+  add("--edge-sigma", p.edge_sigma, "colour difference (8-bit) scale of the edge weights");
+  add("--guide-blur", p.guide_blur_sigma, "Gaussian blur (pixels) of the guide before edge weights");
+  add("--min-edge-weight", p.min_edge_weight, "lower bound of edge weights");
+  add("--first-order", p.first_order_weight,
+      "weight of the optional edge-weighted Huber first-difference term (0 = second order only)");
+  add("--first-order-exponent", p.first_order_scale_exponent,
+      "exponent of the scale in the per-pixel first-difference weight");
+  add("--first-order-huber", p.first_order_huber, "first-difference Huber threshold, in noise sigmas");
   static const std::map<std::string, MrfParams::Model> kModels{{"irls", MrfParams::Model::kSecondOrderIrls},
                                                                   {"tgv", MrfParams::Model::kAnisotropicTgv}};
   opts.push_back(app.add_option("--model", p.model,
                  "energy model: irls (second differences, IRLS + PCG) or tgv (anisotropic TGV, primal-dual)")
       ->transform(CLI::CheckedTransformer(kModels, CLI::ignore_case)));
-  opts.push_back(app.add_option("--tgv-alpha1", p.tgv_alpha1, "TGV: weight of |S (grad u - w)|")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-alpha0", p.tgv_alpha0, "TGV: weight of |grad w| (slope field)")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-huber", p.tgv_huber, "TGV: Huber width of both norms, in noise sigmas")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-data-weight", p.tgv_data_weight, "TGV: data weight per measurement")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-data-exponent", p.tgv_data_scale_exponent,
-                 "TGV: exponent of the scale in the data weight")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--tgv-beta", p.tgv_tensor_beta, "TGV: tensor across-edge weight exp(-beta |grad I|^gamma)")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--tgv-gamma", p.tgv_tensor_gamma, "TGV: tensor exponent gamma")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-min", p.tgv_tensor_min, "TGV: lower bound of the across-edge weight")->capture_default_str());
-  opts.push_back(app.add_option("--tgv-warm-start", p.tgv_warm_start_iterations,
-                 "TGV: IRLS CG iterations of the second-order model before the primal-dual solver")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--tgv-check-every", p.tgv_iterations_per_check, "TGV: primal-dual iterations per energy check")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--tgv-step-ratio", p.tgv_step_ratio, "TGV: primal/dual step-size ratio (convergence speed; the minimiser does not depend on it)")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--coarse-iterations", p.coarse_outer_iterations, "IRLS iterations on each coarse level")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--tolerance", p.convergence_tolerance, "relative energy decrease that counts as converged")
-      ->capture_default_str());
-  opts.push_back(app.add_option("--threads", p.threads, "solver threads (0 = OpenMP default)")->capture_default_str());
+  add("--tgv-alpha1", p.tgv_alpha1, "TGV: weight of |S (grad u - w)|");
+  add("--tgv-alpha0", p.tgv_alpha0, "TGV: weight of |grad w| (slope field)");
+  add("--tgv-huber", p.tgv_huber, "TGV: Huber width of both norms, in noise sigmas");
+  add("--tgv-data-weight", p.tgv_data_weight, "TGV: data weight per measurement");
+  add("--tgv-data-exponent", p.tgv_data_scale_exponent,
+      "TGV: exponent of the scale in the data weight");
+  add("--tgv-beta", p.tgv_tensor_beta, "TGV: tensor across-edge weight exp(-beta |grad I|^gamma)");
+  add("--tgv-gamma", p.tgv_tensor_gamma, "TGV: tensor exponent gamma");
+  add("--tgv-min", p.tgv_tensor_min, "TGV: lower bound of the across-edge weight");
+  add("--tgv-warm-start", p.tgv_warm_start_iterations,
+      "TGV: IRLS CG iterations of the second-order model before the primal-dual solver");
+  add("--tgv-check-every", p.tgv_iterations_per_check, "TGV: primal-dual iterations per energy check");
+  add("--tgv-step-ratio", p.tgv_step_ratio, "TGV: primal/dual step-size ratio (convergence speed; the minimiser does not depend on it)");
+  add("--cg-per-reweight", p.cg_iterations_per_reweight, "CG iterations per IRLS reweighting");
+  add("--coarse-iterations", p.coarse_outer_iterations, "IRLS iterations on each coarse level");
+  add("--tolerance", p.convergence_tolerance, "relative energy decrease that counts as converged");
+  add("--threads", p.threads, "solver threads (0 = OpenMP default)");
   return opts;
 }
 

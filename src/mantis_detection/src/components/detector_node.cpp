@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <future>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -114,11 +115,8 @@ struct DetectorNode::BaselineTask
 {
   std::shared_ptr<const Image> image;
   det::CameraIntrinsics intrinsics;
-  std::mutex mutex;
-  std::condition_variable finished;
-  bool done = false;
-  std::vector<det::ClassDetection> detections;   ///< as ModelSet::detect returns them
-  std::exception_ptr error;                      ///< what ModelSet::detect threw, if it did
+  std::promise<std::vector<det::ClassDetection>> promise;  ///< set by the worker (value or exception)
+  std::shared_future<std::vector<det::ClassDetection>> result = promise.get_future().share();
 };
 
 DetectorNode::Params DetectorNode::declare_params()
@@ -204,7 +202,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
       [this](std::shared_ptr<const Image> m) {
         if (baseline_image_only_) {
           last_image_ = m;
-          baseline_task(m, true);
+          baseline_task(m);
         }
         sync_.add<0>(std::move(m));
       });
@@ -215,7 +213,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", in_qos,
       [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {
         info_ = std::move(m);
-        if (last_image_) {baseline_task(last_image_, true);}  // an image that came before the info
+        if (last_image_) {baseline_task(last_image_);}  // an image that came before the info
         if (pending_) {
           const Pending p = *pending_;
           pending_.reset();
@@ -243,13 +241,13 @@ DetectorNode::~DetectorNode()
 uint64_t DetectorNode::baselines_computed() const {return baselines_computed_.load();}
 
 std::shared_ptr<DetectorNode::BaselineTask> DetectorNode::baseline_task(
-  const std::shared_ptr<const Image> & image, bool start)
+  const std::shared_ptr<const Image> & image)
 {
   std::lock_guard<std::mutex> lock(baseline_mutex_);
   for (const auto & t : baseline_tasks_) {
     if (t->image == image) {return t;}
   }
-  if (!start || !baseline_image_only_ || !info_) {return nullptr;}
+  if (!baseline_image_only_ || !info_) {return nullptr;}
   auto t = std::make_shared<BaselineTask>();
   t->image = image;
   t->intrinsics = intrinsics_of(*info_);
@@ -271,8 +269,6 @@ void DetectorNode::baseline_worker()
       t = std::move(baseline_queue_.front());
       baseline_queue_.pop_front();
     }
-    std::vector<det::ClassDetection> found;
-    std::exception_ptr error;
     try {
       det::SceneInput scene;
       scene.image = scene_image(*t->image);
@@ -280,17 +276,10 @@ void DetectorNode::baseline_worker()
         throw std::invalid_argument("unsupported image encoding '" + t->image->encoding + "'");
       }
       scene.intrinsics = t->intrinsics;
-      found = models_->detect(scene, params_.baseline_detector);
+      t->promise.set_value(models_->detect(scene, params_.baseline_detector));
     } catch (const std::exception &) {
-      error = std::current_exception();  // rethrown by the scene's callback (detect())
+      t->promise.set_exception(std::current_exception());  // rethrown by the scene's callback
     }
-    {
-      std::lock_guard<std::mutex> lock(t->mutex);
-      t->detections = std::move(found);
-      t->error = error;
-      t->done = true;
-    }
-    t->finished.notify_all();
     ++baselines_computed_;
   }
 }
@@ -368,16 +357,9 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
   detections_3d_pub_->publish(std::move(out3));
   if (baseline_pub_) {
     // The image-only baseline has usually finished on the worker thread during the sweep.
-    const std::shared_ptr<BaselineTask> task = baseline_task(image, true);
-    std::vector<det::ClassDetection> base;
-    if (task && same_intrinsics(task->intrinsics, scene.intrinsics)) {
-      std::unique_lock<std::mutex> lock(task->mutex);
-      task->finished.wait(lock, [&task] {return task->done;});
-      if (task->error) {std::rethrow_exception(task->error);}
-      base = task->detections;
-    } else {
-      base = models_->detect(scene, params_.baseline_detector);
-    }
+    const std::shared_ptr<BaselineTask> task = baseline_task(image);
+    std::vector<det::ClassDetection> base = task && same_intrinsics(task->intrinsics, scene.intrinsics) ?
+      task->result.get() : models_->detect(scene, params_.baseline_detector);
     baseline_pub_->publish(to_2d(keep(std::move(base)), header));
   }
   ++scenes_;

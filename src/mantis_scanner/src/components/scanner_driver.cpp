@@ -121,9 +121,8 @@ struct ScannerDriver::State
     }
   }
 
-  /// Publishes depth and cloud of the finished sweep (and, when `with_camera`, camera_info and
-  /// the image after them); returns valid pixels.
-  size_t publish_result(const builtin_interfaces::msg::Time & stamp, bool with_camera)
+  /// Publishes depth and cloud of the finished sweep; returns valid pixels.
+  size_t publish_result(const builtin_interfaces::msg::Time & stamp)
   {
     const ScanResult & r = processor->result();
     const std::string frame = "camera_optical_frame";
@@ -154,7 +153,6 @@ struct ScannerDriver::State
     }
     depth_pub->publish(std::move(depth));
     points_pub->publish(std::move(cloud));
-    if (with_camera) {publish_camera(stamp);}
     return r.valid_pixels();
   }
 };
@@ -255,7 +253,7 @@ ScannerDriver::ScannerDriver(const mantis::NodeOptions & options)
           st.processing_s += seconds_since(t0);
           if (f->frame_index + 1 >= f->frame_count) {
             const auto t1 = Clock::now();
-            const size_t points = st.publish_result(st.sweep_stamp, /*with_camera=*/false);
+            const size_t points = st.publish_result(st.sweep_stamp);
             st.last_publish_latency_s = seconds_since(t1);
             st.last_processing_s = st.processing_s;
             st.in_sweep = false;
@@ -301,7 +299,9 @@ ScannerDriver::ScannerDriver(const mantis::NodeOptions & options)
             ++n;
           }
           ++st.sweep_id;
-          const size_t points = st.publish_result(now().to_msg(), /*with_camera=*/true);
+          const builtin_interfaces::msg::Time stamp = now().to_msg();
+          const size_t points = st.publish_result(stamp);
+          st.publish_camera(stamp);
           res.success = true;
           res.sweep_id = st.sweep_id;
           res.points = static_cast<uint32_t>(points);

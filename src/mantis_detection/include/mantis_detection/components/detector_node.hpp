@@ -113,7 +113,7 @@ private:
   Params declare_params();
   /// The image-only baseline of `image` (queued on the worker thread when not already), or
   /// nullptr when the baseline is not image-only or there is no camera_info yet.
-  std::shared_ptr<BaselineTask> baseline_task(const std::shared_ptr<const Image> & image, bool start);
+  std::shared_ptr<BaselineTask> baseline_task(const std::shared_ptr<const Image> & image);
   void baseline_worker();
   void detect(const std::shared_ptr<const Image> & image, const std::shared_ptr<const Image> & depth,
     const std::shared_ptr<const PlaneArray> & planes);
