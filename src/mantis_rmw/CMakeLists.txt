@@ -49,7 +49,8 @@ mantis_install_verb(mantis-security)
 add_library(mantis_rmw_cyclonedds MODULE
   src/cyclonedds/cyclonedds.cpp
   src/cyclonedds/opaque_type.cpp
-  src/cyclonedds/sample_buffer.cpp)
+  src/cyclonedds/sample_buffer.cpp
+  src/cyclonedds/write_batching.cpp)
 mantis_target_defaults(mantis_rmw_cyclonedds)
 set_target_properties(mantis_rmw_cyclonedds PROPERTIES
   CXX_VISIBILITY_PRESET hidden

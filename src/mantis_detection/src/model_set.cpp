@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "mantis_detection/patch_detector.hpp"
@@ -238,18 +240,32 @@ Eigen::VectorXd combined_row(double score_2d, double score_3d, const Eigen::Vect
 std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d)
 {
   const auto cands = run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image);
-  std::vector<ClassDetection> out;
-  for (const auto & c : cands) {
-    const auto f = window_features(s, c.box);
-    double v = 0.0;
-    if (!with_2d) {
-      v = m.features_3d.decision(f);
-    } else if (m.combined_uses_3d) {
-      v = m.combined.decision(combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f));
-    } else {
-      v = m.combined.decision(combine_features(c.score, f));
+  std::vector<ClassDetection> out(cands.size());
+  std::vector<std::exception_ptr> failed(cands.size());
+  // Candidates are scored independently (features, and the patch_3d score on each crop).
+  cv::parallel_for_(cv::Range(0, static_cast<int>(cands.size())), [&](const cv::Range & range) {
+    for (int i = range.start; i < range.end; ++i) {
+      try {
+        const auto & c = cands[static_cast<std::size_t>(i)];
+        const auto f = window_features(s, c.box);
+        double v = 0.0;
+        if (!with_2d) {
+          v = m.features_3d.decision(f);
+        } else if (m.combined_uses_3d) {
+          v = m.combined.decision(combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f));
+        } else {
+          v = m.combined.decision(combine_features(c.score, f));
+        }
+        out[static_cast<std::size_t>(i)] = ClassDetection{m.name, c.box, sigmoid(v), v};
+      } catch (...) {
+        failed[static_cast<std::size_t>(i)] = std::current_exception();
+      }
     }
-    out.push_back(ClassDetection{m.name, c.box, sigmoid(v), v});
+  });
+  for (const auto & e : failed) {
+    if (e) {
+      std::rethrow_exception(e);
+    }
   }
   std::sort(out.begin(), out.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
   return out;
@@ -483,6 +499,12 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
       "' (expected patch_2d, patch_3d, features_3d or combined)");
   }
   check_scene(scene, detector != "patch_2d");
+  // The patch detectors read the grey image: converted once here, not in every detector call and
+  // (combined) for every candidate window the patch_3d score is computed on.
+  SceneInput grey = scene;
+  if (scene.image.type() == CV_8UC3) {
+    cv::cvtColor(scene.image, grey.image, cv::COLOR_BGR2GRAY);
+  }
   std::vector<ClassDetection> out;
   for (const auto & m : impl_->classes) {
     std::vector<ClassDetection> d;
@@ -491,14 +513,14 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
       if (three ? !m.has_3d : !m.has_2d) {
         throw std::invalid_argument("ModelSet::detect: class '" + m.name + "' has no " + detector + " model");
       }
-      d = run_patch_model(m.name, three ? m.patch_3d : m.patch_2d, three ? m.det_3d : m.det_2d, scene, three,
+      d = run_patch_model(m.name, three ? m.patch_3d : m.patch_2d, three ? m.det_3d : m.det_2d, grey, three,
         (three ? m.patch_3d : m.patch_2d).max_detections);
     } else {
       const bool comb = detector == "combined";
       if (comb ? !m.has_comb : !m.has_f3d) {
         throw std::invalid_argument("ModelSet::detect: class '" + m.name + "' has no " + detector + " model");
       }
-      d = rescore(m, scene, comb);
+      d = rescore(m, grey, comb);
     }
     out.insert(out.end(), d.begin(), d.end());
   }

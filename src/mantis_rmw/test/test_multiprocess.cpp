@@ -31,9 +31,10 @@ constexpr const char* kType = "mantis_msgs::msg::dds_::Blob_";
 // Runs the peer; the destructor kills it if the test did not wait for it.
 class Peer {
  public:
-  Peer(const std::string& in_topic, const std::string& out_topic, int count) {
+  Peer(const std::string& in_topic, const std::string& out_topic, int count, bool best_effort = false) {
     args_ = {MANTIS_RMW_TEST_PEER, std::to_string(test::test_domain_id()), in_topic, out_topic,
              std::to_string(count), "60", MANTIS_RMW_TEST_PEER_BACKEND};
+    if (best_effort) args_.emplace_back("best_effort");
     std::vector<char*> argv;
     for (auto& a : args_) {
       argv.push_back(a.data());
@@ -111,6 +112,81 @@ TEST(MultiProcess, FourMegabyteSamplesEchoByteIdentical) {
     EXPECT_FALSE(s.info.publication_gid.same_participant(participant->gid()));
   }
   EXPECT_EQ(peer.wait(20s), std::optional<int>(0));
+}
+
+// Best-effort, so that nothing but a flush sends a queued sample (a reliable
+// writer's heartbeats would let the reader ask for it).
+TEST(MultiProcess, BatchedSamplesLeaveOnFlushOrWithinTheFlushPeriod) {
+  if (std::string(MANTIS_RMW_TEST_BACKEND) != "cyclonedds") {
+    GTEST_SKIP() << "write batching is a Cyclone DDS feature";
+  }
+  const std::string ping = test::unique_topic("batch_ping");
+  const std::string pong = test::unique_topic("batch_pong");
+  auto participant = make_participant();
+  QosProfile qos = QosProfile::sensor_data();
+  qos.depth = 10;
+  WriterOptions held;
+  held.batch_writes = true;
+  held.batch_flush_period = 60'000'000'000;  // longer than the test
+  WriterOptions prompt;
+  prompt.batch_writes = true;
+  prompt.batch_flush_period = 2'000'000;
+  auto held_writer = participant->create_writer(ping, kType, qos, held);
+  auto prompt_writer = participant->create_writer(ping, kType, qos, prompt);
+  // Created while batching is on in this process: must still send at once.
+  auto plain_writer = participant->create_writer(ping, kType, qos);
+  auto reader = participant->create_reader(pong, kType, qos);
+
+  Peer peer(ping, pong, 4, /*best_effort=*/true);
+  ASSERT_TRUE(peer.started());
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        return held_writer->matched_readers() == 1 && prompt_writer->matched_readers() == 1 &&
+               plain_writer->matched_readers() == 1 && reader->matched_writers() == 1;
+      },
+      20s))
+      << "peer process not discovered on loopback";
+
+  SerializedSample s;
+  const auto echo_of = [&](const std::vector<std::uint8_t>& payload) {
+    return test::wait_until([&] { return reader->take(s); }, 10s) && s.data == test::as_transmitted(payload);
+  };
+  const auto small = test::make_payload(100, 1);
+  ASSERT_TRUE(held_writer->write(small.data(), small.size()).ok());
+  std::this_thread::sleep_for(500ms);
+  EXPECT_FALSE(reader->take(s)) << "a batched sample left before its flush";
+  held_writer->flush();
+  EXPECT_TRUE(echo_of(small)) << "flush() did not send the queued sample";
+
+  const auto second = test::make_payload(200, 2);
+  ASSERT_TRUE(prompt_writer->write(second.data(), second.size()).ok());
+  EXPECT_TRUE(echo_of(second)) << "the flush period did not send the queued sample";
+
+  const auto third = test::make_payload(300, 3);
+  ASSERT_TRUE(plain_writer->write(third.data(), third.size()).ok());
+  EXPECT_TRUE(echo_of(third)) << "a writer without batch_writes queued its sample";
+
+  // Too large to batch: sent at once, even with the long flush period.
+  const auto large = test::make_payload(64 * 1024, 4);
+  ASSERT_TRUE(held_writer->write(large.data(), large.size()).ok());
+  EXPECT_TRUE(echo_of(large)) << "a sample over the batching limit was queued";
+  EXPECT_EQ(peer.wait(20s), std::optional<int>(0));
+}
+
+TEST(MultiProcess, BatchingNeedsAFlushPeriod) {
+  if (std::string(MANTIS_RMW_TEST_BACKEND) != "cyclonedds") {
+    GTEST_SKIP() << "write batching is a Cyclone DDS feature";
+  }
+  auto participant = make_participant();
+  WriterOptions wo;
+  wo.batch_writes = true;
+  wo.batch_flush_period = 0;
+  try {
+    participant->create_writer(test::unique_topic("batch_bad"), kType, QosProfile::default_profile(), wo);
+    FAIL() << "no error for batch_flush_period 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("batch_flush_period must be > 0"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MultiProcess, RemoteWriterAppearsAndDisappearsInGraph) {

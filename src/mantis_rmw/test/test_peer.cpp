@@ -1,9 +1,11 @@
 // Helper process for test_multiprocess: echoes every sample received on one
 // topic back on another, byte for byte, on a loopback-only participant.
 //
-//   mantis_rmw_test_peer <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend>]
+//   mantis_rmw_test_peer <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend> [best_effort]]
 //
-// <backend> is the middleware to load (default "cyclonedds").
+// <backend> is the middleware to load (default "cyclonedds"); "best_effort"
+// makes both endpoints best-effort and volatile (default: reliable,
+// transient-local, keep_last 2).
 // Exits 0 after echoing <count> samples, 1 on timeout or error, 2 on bad usage.
 #include <chrono>
 #include <cstdio>
@@ -16,8 +18,9 @@
 #include "test_support.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 6 && argc != 7) {
-    std::fprintf(stderr, "usage: %s <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend>]\n", argv[0]);
+  if (argc < 6 || argc > 8 || (argc == 8 && std::string(argv[7]) != "best_effort")) {
+    std::fprintf(stderr, "usage: %s <domain> <in_topic> <out_topic> <count> <timeout_s> [<backend> [best_effort]]\n",
+                 argv[0]);
     return 2;
   }
   using namespace mantis::rmw;
@@ -27,7 +30,8 @@ int main(int argc, char** argv) {
     const std::string out_topic = argv[3];
     const int count = std::stoi(argv[4]);
     const auto timeout = std::chrono::seconds(std::stoi(argv[5]));
-    const std::string backend = argc == 7 ? argv[6] : "cyclonedds";
+    const std::string backend = argc >= 7 ? argv[6] : "cyclonedds";
+    const bool best_effort = argc == 8;
 
     ParticipantOptions po;
     po.localhost_only = true;
@@ -37,6 +41,10 @@ int main(int argc, char** argv) {
     // A sample written before the remote reader has matched our writer (discovery
     // is not symmetric in time, notably across vendors) still reaches it.
     qos.durability = Durability::transient_local;
+    if (best_effort) {
+      qos.reliability = Reliability::best_effort;
+      qos.durability = Durability::volatile_;
+    }
     WriterOptions wo;
     wo.max_blocking_time = 5'000'000'000;
     auto reader = participant->create_reader(in_topic, "mantis_msgs::msg::dds_::Blob_", qos);

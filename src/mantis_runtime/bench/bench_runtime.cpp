@@ -21,6 +21,10 @@
 // - Start-up: our round trips are timed once the endpoints have matched, after
 //   3 untimed ones; ddsperf's first one-second report (discovery, start-up) is
 //   left out and the other reports' medians are weighed by their counts.
+// - Throughput: ddsperf's publisher batches its writes (several samples per
+//   datagram); ours is measured both ways, batched (PublisherOptions::
+//   batch_writes, the figure compared) and one sample per datagram, and
+//   counted on the receiver's middleware thread as ddsperf's sub (listener mode) counts.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -176,7 +180,9 @@ int run_echo() {
   auto ping_mw = node->create_subscription<Image>(
       "/bench/ping_mw", pingpong_qos(), [&](std::unique_ptr<Image> m) { pong_mw->publish(std::move(m)); },
       on_mw);
-  // Throughput sink: reports bytes/s measured between first and last sample.
+  // Throughput sink: reports bytes/s measured between first and last sample. It counts on the
+  // middleware's receive thread, as ddsperf's sub does in its default (listener) mode: with an
+  // executor a third busy thread shares the two cores with the publisher and the receive thread.
   std::atomic<std::uint64_t> bytes{0};
   std::atomic<std::int64_t> first_ns{0}, last_ns{0};
   auto sink = node->create_subscription<Image>(
@@ -188,7 +194,8 @@ int run_echo() {
           bytes += m->data.size();
         }
         last_ns = now;
-      });
+      },
+      on_mw);
   auto report = node->create_publisher<std_msgs::msg::UInt64>("/bench/flood_rate", mantis::QoS(2).reliable());
   auto reset_sub = node->create_subscription<std_msgs::msg::UInt64>(
       "/bench/flood_done", mantis::QoS(2).reliable(), [&](const std_msgs::msg::UInt64&) {
@@ -208,7 +215,7 @@ struct Row {
   std::size_t bytes = 0;      // ddsperf's "size"
   std::size_t cdr_bytes = 0;  // on the wire per sample, both ours and ddsperf's
   double intra_p50 = 0, intra_p99 = 0, intra_xthread_p50 = 0;
-  double inter_p50 = 0, inter_mb_s = 0;
+  double inter_p50 = 0, inter_mb_s = 0, inter_unbatched_mb_s = 0;
   std::size_t inter_samples = 0;
   double inter_listener_p50 = 0;  // both sides deliver on the middleware thread
   std::size_t inter_listener_samples = 0;
@@ -261,11 +268,12 @@ void measure_intra(Row& row, int iterations) {
 
 // Round trips through the echo process for `seconds` (at least 20, at most
 // 100000), then a flood for `seconds` for the throughput at the echo.
-// Returns {rtt p50, samples, MB/s}.
+// Returns {rtt p50, samples, MB/s batched and not}.
 struct InterResult {
   double p50 = 0;
   std::size_t samples = 0;
-  double mb_s = 0;
+  double mb_s = 0;            // batched, as ddsperf's publisher
+  double unbatched_mb_s = 0;  // one sample per datagram
 };
 InterResult measure_inter(std::size_t cdr_bytes, mantis::Node& node, mantis::Executor& exec, double seconds) {
   auto pub = node.create_publisher<Image>("/bench/ping", pingpong_qos());
@@ -292,7 +300,13 @@ InterResult measure_inter(std::size_t cdr_bytes, mantis::Node& node, mantis::Exe
   r.p50 = percentile(rtt, 0.5);
   r.samples = rtt.size();
 
+  // Two floods on the same topic: one sample per datagram, then batched as
+  // ddsperf's publisher batches (PublisherOptions::batch_writes).
   auto flood = node.create_publisher<Image>("/bench/flood", mantis::QoS(16).reliable().keep_all());
+  mantis::PublisherOptions batching;
+  batching.batch_writes = true;
+  auto flood_batched =
+      node.create_publisher<Image>("/bench/flood", mantis::QoS(16).reliable().keep_all(), batching);
   auto done = node.create_publisher<std_msgs::msg::UInt64>("/bench/flood_done", mantis::QoS(2).reliable());
   std::atomic<std::uint64_t> rate{0};
   std::atomic<bool> have_rate{false};
@@ -302,16 +316,23 @@ InterResult measure_inter(std::size_t cdr_bytes, mantis::Node& node, mantis::Exe
         have_rate = true;
       });
   flood->wait_for_matched(1, 10s);
+  flood_batched->wait_for_matched(1, 10s);
   done->wait_for_matched(1, 10s);
   rate_sub->wait_for_matched(1, 10s);
   const std::shared_ptr<const Image> img = make_image_cdr(cdr_bytes);
-  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < end) flood->publish(img);
-  std::this_thread::sleep_for(200ms);  // let the last samples arrive before asking for the rate
-  done->publish(std_msgs::msg::UInt64());
-  const auto deadline = Clock::now() + 5s;
-  while (!have_rate && Clock::now() < deadline) exec.spin_once(100ms);
-  r.mb_s = static_cast<double>(rate.load()) / 1e6;
+  const auto flood_rate = [&](mantis::Publisher<Image>& flood_pub) {
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < end) flood_pub.publish(img);
+    flood_pub.flush();
+    std::this_thread::sleep_for(200ms);  // let the last samples arrive before asking for the rate
+    have_rate = false;
+    done->publish(std_msgs::msg::UInt64());
+    const auto deadline = Clock::now() + 5s;
+    while (!have_rate && Clock::now() < deadline) exec.spin_once(100ms);
+    return have_rate ? static_cast<double>(rate.load()) / 1e6 : 0.0;
+  };
+  r.unbatched_mb_s = flood_rate(*flood);
+  r.mb_s = flood_rate(*flood_batched);
   return r;
 }
 
@@ -556,12 +577,13 @@ int main(int argc, char** argv) {
       row.cdr_bytes = ddsperf_cdr_bytes(bytes);
       std::cerr << "size " << bytes << ": intra..." << std::flush;
       measure_intra(row, iterations);
-      std::vector<double> p50, pl, mb, dl, dw, dmb;
+      std::vector<double> p50, pl, mb, mbu, dl, dw, dmb;
       for (int r = 0; r < repeat; ++r) {
         std::cerr << " inter..." << std::flush;
         const InterResult ir = measure_inter(row.cdr_bytes, *node, exec, seconds);
         p50.push_back(ir.p50);
         mb.push_back(ir.mb_s);
+        mbu.push_back(ir.unbatched_mb_s);
         row.inter_samples += ir.samples;
         const InterResult il = measure_inter_listener(row.cdr_bytes, *node, seconds);
         pl.push_back(il.p50);
@@ -580,6 +602,7 @@ int main(int argc, char** argv) {
       row.inter_p50 = median(p50);
       row.inter_listener_p50 = median(pl);
       row.inter_mb_s = median(mb);
+      row.inter_unbatched_mb_s = median(mbu);
       row.ddsperf_p50 = median(dl);
       row.ddsperf_waitset_p50 = median(dw);
       row.ddsperf_mb_s = median(dmb);
@@ -597,6 +620,7 @@ int main(int argc, char** argv) {
                 << ", \"intra_p50_us\": " << r.intra_p50 << ", \"intra_p99_us\": " << r.intra_p99
                 << ", \"intra_xthread_p50_us\": " << r.intra_xthread_p50
                 << ", \"inter_p50_us\": " << r.inter_p50 << ", \"inter_mb_s\": " << r.inter_mb_s
+                << ", \"inter_unbatched_mb_s\": " << r.inter_unbatched_mb_s
                 << ", \"inter_roundtrips\": " << r.inter_samples
                 << ", \"inter_listener_p50_us\": " << r.inter_listener_p50
                 << ", \"inter_listener_roundtrips\": " << r.inter_listener_samples
@@ -618,25 +642,28 @@ int main(int argc, char** argv) {
                  "thread answers, as an executor); inter_listener_p50_us: ours with both callbacks on the "
                  "middleware thread (SubscriptionOptions::deliver_on_middleware_thread), as ddsperf's "
                  "listener mode; same CDR size, reliable keep_last 1 volatile, same "
-                 "CYCLONEDDS_URI\", \"cyclonedds_uri\": \""
+                 "CYCLONEDDS_URI\", \"throughput\": \"inter_mb_s: our publisher with batch_writes (ddsperf's "
+                 "publisher batches too), inter_unbatched_mb_s: one sample per datagram; both counted in the "
+                 "receiving process on its middleware thread, as ddsperf's listener-mode sub\", \"cyclonedds_uri\": \""
               << json_escape(uri) << "\"}\n";
     return 0;
   }
   std::printf("rmw %s, executor wait spin %d us, ping/pong keep_last %d (ddsperf: 1); round trips "
               "(ddsperf's half-RTT doubled); same Cyclone config and CDR size\n",
               rmw_name.c_str(), spin_us, g_depth);
-  std::printf("%9s %9s %9s %9s %10s %10s %11s %11s %7s %7s %9s %9s %6s\n", "bytes", "intra p50", "intra p99",
-              "intra-xthr", "inter RTT", "inter-L", "ddsperf-L", "ddsperf-W", "L/L", "W/W", "inter MB/s",
-              "ddsp MB/s", "x MB/s");
+  std::printf("%9s %9s %9s %9s %10s %10s %11s %11s %7s %7s %10s %9s %9s %6s\n", "bytes", "intra p50",
+              "intra p99", "intra-xthr", "inter RTT", "inter-L", "ddsperf-L", "ddsperf-W", "L/L", "W/W",
+              "unbat MB/s", "inter MB/s", "ddsp MB/s", "x MB/s");
   for (const Row& r : rows) {
-    std::printf("%9zu %9.2f %9.2f %10.2f %10.1f %10.1f %11.1f %11.1f %7.2f %7.2f %9.1f %9.1f %6.2f\n", r.bytes,
-                r.intra_p50, r.intra_p99, r.intra_xthread_p50, r.inter_p50, r.inter_listener_p50, r.ddsperf_p50,
-                r.ddsperf_waitset_p50, ratio(r.inter_listener_p50, r.ddsperf_p50),
-                ratio(r.inter_p50, r.ddsperf_waitset_p50), r.inter_mb_s, r.ddsperf_mb_s,
+    std::printf("%9zu %9.2f %9.2f %10.2f %10.1f %10.1f %11.1f %11.1f %7.2f %7.2f %10.1f %9.1f %9.1f %6.2f\n",
+                r.bytes, r.intra_p50, r.intra_p99, r.intra_xthread_p50, r.inter_p50, r.inter_listener_p50,
+                r.ddsperf_p50, r.ddsperf_waitset_p50, ratio(r.inter_listener_p50, r.ddsperf_p50),
+                ratio(r.inter_p50, r.ddsperf_waitset_p50), r.inter_unbatched_mb_s, r.inter_mb_s, r.ddsperf_mb_s,
                 ratio(r.inter_mb_s, r.ddsperf_mb_s));
   }
   std::printf("(us; inter RTT: executor delivery; inter-L: delivery on the middleware thread at both ends; "
               "ddsperf-L: its listener mode (default), ddsperf-W: waitset mode; L/L = inter-L / ddsperf-L, "
-              "W/W = inter RTT / ddsperf-W)\n");
+              "W/W = inter RTT / ddsperf-W; MB/s at the receiver: unbat = one sample per datagram, inter = "
+              "batched as ddsperf's publisher, x = inter / ddsp)\n");
   return 0;
 }

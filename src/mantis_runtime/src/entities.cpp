@@ -78,6 +78,8 @@ PublisherBase::PublisherBase(std::shared_ptr<detail::NodeBase> node, const std::
       node_serializations_(node_->serialization_counter(topic_)) {
   rmw::WriterOptions wo;
   wo.user_data = detail::endpoint_user_data(type.ros_name, options.user_data);
+  wo.batch_writes = options.batch_writes;
+  wo.batch_flush_period = options.batch_flush_period.count();
   writer_ = node_->context().participant().create_writer(to_dds_topic(topic_),
                                                          std::string(type.dds_name), qos_, wo);
   ipc_topic_ = node_->context().intra_process().topic(topic_);

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "mantis_rmw/loader.hpp"
 #include "mantis_runtime/mantis.hpp"
 #include "sensor_msgs/msg/image.hpp"
 #include "std_msgs/msg/string.hpp"
@@ -89,6 +90,55 @@ TEST_F(MultiProcess, FourMegabyteImagesRoundTrip) {
   }
   for (std::size_t i = 0; i < sent.size(); ++i) EXPECT_EQ(*back[i], sent[i]);
   EXPECT_EQ(pub->serialization_count(), 3u);
+}
+
+// A batching publisher's small messages leave within the flush period with
+// nobody calling flush(), in order and intact (Cyclone batches; other
+// middlewares send each at once).
+TEST_F(MultiProcess, BatchingPublisherDeliversSmallMessagesInOrder) {
+  Peer peer(ns_, "echo");
+  mantis::PublisherOptions batching;
+  batching.batch_writes = true;
+  batching.batch_flush_period = 5ms;
+  auto pub = node_->create_publisher<Image>(ns_ + "/ping", mantis::QoS(10).reliable(), batching);
+  std::vector<std::shared_ptr<const Image>> back;
+  auto sub = node_->create_subscription<Image>(ns_ + "/pong", 10,
+                                               [&](std::shared_ptr<const Image> m) { back.push_back(m); });
+  ASSERT_TRUE(pub->wait_for_matched(1, 10s));
+  ASSERT_TRUE(sub->wait_for_matched(1, 10s));
+  std::vector<Image> sent;
+  for (std::uint32_t i = 0; i < 8; ++i) {  // fewer than the peer's depth: none may be replaced
+    Image img;
+    img.width = 16;
+    img.height = 4;
+    img.encoding = "mono8";
+    img.step = 16;
+    img.header.frame_id = "small" + std::to_string(i);
+    img.data.assign(64, static_cast<std::uint8_t>(i));
+    sent.push_back(img);
+    pub->publish(img);
+  }
+  ASSERT_TRUE(spin_until([&] { return back.size() == sent.size(); }, 10s)) << back.size() << " echoed";
+  for (std::size_t i = 0; i < sent.size(); ++i) EXPECT_EQ(*back[i], sent[i]) << "message " << i;
+}
+
+TEST_F(MultiProcess, BatchingNeedsAPositiveFlushPeriod) {
+  mantis::PublisherOptions batching;
+  batching.batch_writes = true;
+  batching.batch_flush_period = 0ns;
+  if (mantis::rmw::load_middleware().name() != std::string_view("cyclonedds")) {
+    GTEST_SKIP() << "write batching is a Cyclone DDS feature";
+  }
+  EXPECT_THROW(
+      {
+        try {
+          node_->create_publisher<Image>(ns_ + "/bad", 10, batching);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("batch_flush_period"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
 }
 
 TEST_F(MultiProcess, ServiceAcrossProcesses) {

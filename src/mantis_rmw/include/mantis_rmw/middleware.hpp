@@ -81,6 +81,18 @@ struct WriterOptions {
   /// How long write() may block on a reliable writer whose history is full of
   /// unacknowledged data before it fails with a "timeout" Status.
   DurationNs max_blocking_time = 1'000'000'000;
+  /// Pack small samples written in quick succession into shared datagrams, as
+  /// ddsperf's publisher does: several times the throughput for messages of a
+  /// few hundred bytes to 2 KB, at the cost of latency. A queued sample leaves
+  /// when its datagram is full, on flush(), with the next sample too large to
+  /// batch (over 3 KB, sent at once), or at the latest about batch_flush_period
+  /// after it was written. Cyclone DDS only (other backends send every sample
+  /// at once). Cyclone's switch is process-wide: once a batching writer exists,
+  /// this backend's other writers flush after each write, but DDS writers the
+  /// application creates itself in the same process batch too.
+  bool batch_writes = false;
+  /// See batch_writes; must be > 0 when it is set.
+  DurationNs batch_flush_period = 1'000'000;
 };
 
 struct ReaderOptions {
@@ -163,6 +175,10 @@ class Writer {
   /// Blocks until every matched reliable reader has acknowledged everything
   /// written so far, or the timeout passes ("timeout" Status).
   virtual Status wait_for_acknowledgments(DurationNs timeout) = 0;
+
+  /// Sends the samples a batching writer (WriterOptions::batch_writes) has
+  /// queued now. Nothing to do for other writers, and the default.
+  virtual void flush() {}
 
   virtual Gid gid() const = 0;
   virtual const std::string& topic() const = 0;

@@ -8,7 +8,7 @@
 namespace mantis::rmw {
 
 /// Bumped whenever the classes in middleware.hpp change layout or virtuals.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: Writer::write_in_place, Reader::take_in_place
+inline constexpr std::uint32_t kPluginAbiVersion = 3;  // 2: Writer::write_in_place, Reader::take_in_place; 3: Writer::flush
 
 /// Symbol name looked up by the loader.
 inline constexpr const char* kPluginFactorySymbol = "mantis_rmw_create_middleware";

@@ -33,6 +33,7 @@
 #include "mantis_rmw/plugin.hpp"
 #include "mantis_rmw/security.hpp"
 #include "opaque_type.hpp"
+#include "write_batching.hpp"
 
 namespace mantis::rmw::cyclone {
 
@@ -322,6 +323,7 @@ class ParticipantCore {
 
   dds_entity_t handle() const { return participant_; }
   bool secured() const { return secured_; }
+  cyclonedds::BatchFlusher& batch_flusher() { return batch_flusher_; }
   const Gid& gid() const { return gid_; }
   uint32_t domain_id() const { return domain_id_; }
 
@@ -451,6 +453,7 @@ class ParticipantCore {
   dds_entity_t participant_ = 0;
   bool secured_ = false;
   Gid gid_;
+  cyclonedds::BatchFlusher batch_flusher_;  // outlives the writers: they hold the core
   std::vector<std::unique_ptr<BuiltinArg>> builtin_args_;
 
   detail::GraphDispatcher graph_{"mantis_rmw/cyclonedds"};
@@ -486,12 +489,18 @@ class CycloneWriter final : public Writer, private EndpointBase {
       throw std::invalid_argument("create_writer: WriterOptions.max_blocking_time must be > 0 ns, got " +
                                   std::to_string(options.max_blocking_time));
     }
+    if (options.batch_writes && options.batch_flush_period <= 0) {
+      throw std::invalid_argument("create_writer: WriterOptions.batch_flush_period must be > 0 ns with batch_writes, got " +
+                                  std::to_string(options.batch_flush_period));
+    }
     topic_entity_ = core_->create_topic(topic, type, "create_writer", &sertype_);
     QosPtr dqos = make_endpoint_qos(qos, true, options.user_data, options.max_blocking_time, false);
     ListenerPtr listener(dds_create_listener(this));
     dds_lset_publication_matched(listener.get(), &CycloneWriter::on_publication_matched);
     dds_lset_offered_incompatible_qos(listener.get(), &CycloneWriter::on_offered_incompatible_qos);
     dds_lset_offered_deadline_missed(listener.get(), &CycloneWriter::on_offered_deadline_missed);
+    batches_ = options.batch_writes;
+    if (batches_) cyclonedds::enable_batching();
     entity_ = dds_create_writer(core_->handle(), topic_entity_, dqos.get(), listener.get());
     if (entity_ < 0) {
       const dds_return_t rc = entity_;
@@ -502,9 +511,16 @@ class CycloneWriter final : public Writer, private EndpointBase {
                                     : ""));
     }
     gid_ = entity_gid(entity_);
+    if (batches_) {
+      core_->batch_flusher().add(entity_, &queued_, std::chrono::nanoseconds(options.batch_flush_period));
+    }
   }
 
   ~CycloneWriter() override {
+    if (batches_) {
+      core_->batch_flusher().remove(entity_);
+      dds_write_flush(entity_);
+    }
     dds_delete(entity_);
     dds_delete(topic_entity_);
   }
@@ -523,6 +539,7 @@ class CycloneWriter final : public Writer, private EndpointBase {
     sample.size = size;
     const dds_return_t rc = source_timestamp_ns == 0 ? dds_write(entity_, &sample)
                                                      : dds_write_ts(entity_, &sample, source_timestamp_ns);
+    after_write(size);
     return write_status(rc);
   }
 
@@ -557,7 +574,25 @@ class CycloneWriter final : public Writer, private EndpointBase {
     d->statusinfo = 0;
     d->timestamp.v = source_timestamp_ns == 0 ? dds_time() : source_timestamp_ns;
     // dds_forwardcdr takes over our reference, on success and on failure.
-    return write_status(dds_forwardcdr(entity_, d.release()));
+    const dds_return_t rc = dds_forwardcdr(entity_, d.release());
+    after_write(size);
+    return write_status(rc);
+  }
+
+  void flush() override {
+    if (!batches_) return;
+    queued_.store(false);
+    dds_write_flush(entity_);
+  }
+
+  // With batching on in the process (write_batching.hpp) Cyclone only queues
+  // the sample: send it now unless this writer batches and it is small.
+  void after_write(std::size_t size) {
+    if (batches_ && size <= cyclonedds::kMaxBatchedSampleBytes) {
+      queued_.store(true);
+    } else if (batches_ || cyclonedds::batching_enabled()) {
+      dds_write_flush(entity_);
+    }
   }
 
   Status write_status(dds_return_t rc) const {
@@ -572,6 +607,7 @@ class CycloneWriter final : public Writer, private EndpointBase {
   }
 
   Status wait_for_acknowledgments(DurationNs timeout) override {
+    flush();
     const dds_return_t rc = dds_wait_for_acks(entity_, timeout);
     if (rc == DDS_RETCODE_TIMEOUT) {
       return Status::error("wait_for_acknowledgments on '" + topic_ + "': timeout");
@@ -587,19 +623,20 @@ class CycloneWriter final : public Writer, private EndpointBase {
   const std::string& type() const override { return type_; }
   const QosProfile& qos() const override { return qos_; }
 
-  std::int32_t matched_readers() const override {
-    dds_publication_matched_status_t st{};
-    if (dds_get_publication_matched_status(entity_, &st) != DDS_RETCODE_OK) {
-      return 0;
-    }
-    return static_cast<std::int32_t>(st.current_count);
-  }
+  // Asked on every publish (is there a reader to serialise for?): kept from
+  // the matched listener rather than read under the writer's lock.
+  std::int32_t matched_readers() const override { return matched_.load(std::memory_order_relaxed); }
   void set_on_matched(std::function<void(const MatchedStatus&)> cb) override { set_matched(std::move(cb)); }
   void set_on_qos_event(std::function<void(const QosEvent&)> cb) override { set_qos_event(std::move(cb)); }
   QosEventCounts qos_event_counts() const override { return counts(); }
 
  private:
+  bool batches_ = false;
+  std::atomic<bool> queued_{false};  // batched samples wait for a flush
+  std::atomic<std::int32_t> matched_{0};  // readers, from on_publication_matched
+
   static void on_publication_matched(dds_entity_t, const dds_publication_matched_status_t st, void* arg) noexcept {
+    static_cast<CycloneWriter*>(arg)->matched_.store(static_cast<std::int32_t>(st.current_count));
     static_cast<CycloneWriter*>(arg)->deliver_matched(st.total_count, static_cast<int32_t>(st.current_count),
                                                       st.current_count_change);
   }

@@ -26,6 +26,13 @@ namespace mantis {
 struct PublisherOptions {
   /// Endpoint USER_DATA (e.g. a type hash "typehash=RIHS01_...;").
   std::string user_data;
+  /// Pack small messages bound for other processes into shared datagrams:
+  /// much higher throughput for streams of small messages, at some latency.
+  /// A queued message leaves when its datagram is full, on flush(), or within
+  /// about batch_flush_period (rmw::WriterOptions::batch_writes has the
+  /// details; Cyclone DDS only). In-process subscriptions are not affected.
+  bool batch_writes = false;
+  std::chrono::nanoseconds batch_flush_period = std::chrono::milliseconds(1);
 };
 
 /// The type-independent part of a publisher: the DDS writer, graph
@@ -61,6 +68,10 @@ class PublisherBase {
 
   /// Publishes already-serialised CDR bytes (header included) to DDS only.
   void publish_serialized(const std::uint8_t* data, std::size_t size);
+
+  /// Sends what a batching publisher (PublisherOptions::batch_writes) has
+  /// queued now, e.g. at the end of a burst.
+  void flush() { writer_->flush(); }
 
  protected:
   /// True when the message must be serialised and written to DDS.
