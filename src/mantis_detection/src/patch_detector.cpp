@@ -282,24 +282,17 @@ public:
       // No valid sample, or too many bins for 16 bits: every sample in one bin (the histogram
       // then decides nothing and the exact path does).
       edges_ = {-std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
-      for (int j = 0; j < gs.height; ++j) {
-        const float * smp = samples_.ptr<float>(j);
-        auto * b = bins_.ptr<std::int16_t>(j);
-        for (int i = 0; i < gs.width; ++i) {
-          b[i] = static_cast<std::int16_t>(std::isnan(smp[i]) ? -1 : 0);
+    } else {
+      for (int k = 0;; ++k) {
+        const float e = static_cast<float>(dmin + k * w);
+        if (!edges_.empty() && !(e > edges_.back())) {
+          edges_.push_back(std::nextafter(edges_.back(), std::numeric_limits<float>::max()));
+        } else {
+          edges_.push_back(e);
         }
-      }
-      return;
-    }
-    for (int k = 0;; ++k) {
-      const float e = static_cast<float>(dmin + k * w);
-      if (!edges_.empty() && !(e > edges_.back())) {
-        edges_.push_back(std::nextafter(edges_.back(), std::numeric_limits<float>::max()));
-      } else {
-        edges_.push_back(e);
-      }
-      if (edges_.back() > dmax) {
-        break;
+        if (edges_.back() > dmax) {
+          break;
+        }
       }
     }
     const int nb = static_cast<int>(edges_.size()) - 1;
@@ -312,7 +305,7 @@ public:
           b[i] = -1;
           continue;
         }
-        int k = std::clamp(static_cast<int>((d - dmin) / w), 0, nb - 1);
+        int k = nb == 1 ? 0 : std::clamp(static_cast<int>((d - dmin) / w), 0, nb - 1);
         while (k > 0 && d < edges_[static_cast<std::size_t>(k)]) {
           --k;
         }

@@ -38,7 +38,7 @@
   void name##_default params {name##_body call;} \
   void name params \
   { \
-    static const int isa = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0; \
+    const int isa = isa_level(); \
     if (isa == 2) {name##_avx512 call;} else if (isa == 1) {name##_avx2 call;} else {name##_default call;} \
   }
 #else
@@ -48,6 +48,20 @@
 
 namespace mantis::detection
 {
+
+#ifdef MANTIS_DETECTION_X86_DISPATCH
+namespace
+{
+/// The widest variant of the dispatched code this CPU runs, for every kernel here: 2 = AVX-512F
+/// (with AVX2 and FMA), 1 = AVX2 with FMA, 0 = the baseline build.
+int isa_level()
+{
+  static const int level = !__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma") ? 0 :
+    __builtin_cpu_supports("avx512f") ? 2 : 1;
+  return level;
+}
+}  // namespace
+#endif
 
 const cv::Mat & ChannelImages::get(Channel c) const
 {
@@ -654,22 +668,10 @@ void correlate_avx512(const float * src, std::size_t src_step, int rows, int col
   }
 }
 
-/// Which wide correlation the CPU runs: 2 = AVX-512F, 1 = AVX2 + FMA, 0 = none.
-int correlate_level()
-{
-  static const int level = [] {
-      if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
-        return 0;
-      }
-      return __builtin_cpu_supports("avx512f") ? 2 : 1;
-    }();
-  return level;
-}
-
 void correlate_fast(const float * src, std::size_t src_step, int rows, int cols, const std::ptrdiff_t * offsets,
   const float * coeffs, int nz, float * dst, std::size_t dst_step)
 {
-  if (correlate_level() == 2) {
+  if (isa_level() == 2) {
     correlate_avx512(src, src_step, rows, cols, offsets, coeffs, nz, dst, dst_step);
   } else {
     correlate_avx2(src, src_step, rows, cols, offsets, coeffs, nz, dst, dst_step);
@@ -687,7 +689,7 @@ void correlate_valid(const cv::Mat & src, const cv::Mat & kernel, cv::Mat & dst)
   // AVX2/FMA code on a CPU with both; kernels up to 11 x 11, larger ones go to its DFT), checked
   // once on random inputs of the sizes used here.
   static const bool fast = [] {
-      if (correlate_level() == 0) {
+      if (isa_level() == 0) {
         return false;
       }
       cv::RNG rng(20261213);

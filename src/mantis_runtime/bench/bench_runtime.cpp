@@ -267,8 +267,8 @@ void measure_intra(Row& row, int iterations) {
 }
 
 // Round trips through the echo process for `seconds` (at least 20, at most
-// 100000), then a flood for `seconds` for the throughput at the echo.
-// Returns {rtt p50, samples, MB/s batched and not}.
+// 100000), then two floods of `seconds` each (unbatched, batched) for the
+// throughput at the echo. Returns {rtt p50, samples, MB/s batched and not}.
 struct InterResult {
   double p50 = 0;
   std::size_t samples = 0;

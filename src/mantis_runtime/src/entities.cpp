@@ -1,6 +1,7 @@
 // Publishers, subscriptions (typed and generic), timers, clocks, services and clients:
 // the type-independent parts.
 #include <cstring>
+#include <exception>
 #include <stdexcept>
 #include <thread>
 
@@ -18,6 +19,17 @@
 
 namespace mantis {
 namespace {
+
+/// what() of the exception being handled (inside a catch block), or a stand-in for non-std ones.
+std::string current_exception_text() {
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "an exception not derived from std::exception";
+  }
+}
 
 bool wait_count(detail::NodeBase& node, std::size_t count, std::chrono::nanoseconds timeout,
                 const std::function<std::size_t()>& current) {
@@ -207,14 +219,10 @@ void SubscriptionBase::drain_middleware() {
         dispatch_bytes(data, size, to_info(info));
         in_callback = false;
       });
-    } catch (const std::exception& e) {
-      more = in_callback;
-      MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "subscription on {}: {} threw on the middleware thread: {}",
-                            topic_, in_callback ? "the callback" : "taking a sample", e.what());
     } catch (...) {
       more = in_callback;
-      MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "subscription on {}: {} threw on the middleware thread",
-                            topic_, in_callback ? "the callback" : "taking a sample");
+      MANTIS_ERROR_THROTTLE(node_->logger(), 1000, "subscription on {}: {} threw on the middleware thread: {}",
+                            topic_, in_callback ? "the callback" : "taking a sample", current_exception_text());
     }
   }
 }

@@ -120,6 +120,8 @@ public:
     DetectionStats * stats = nullptr) const;
 
   /// Boosted score of the window `box` (original pixels), computed on a crop as in training.
+  /// A colour image is converted to grey whole on every call: scoring many windows of one image,
+  /// pass it grey (as ModelSet::detect does).
   double score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const;
 
   /// Copy of a trained detector with new detection-time parameters (stride, pyramid scales, NMS,

@@ -323,7 +323,7 @@ class ParticipantCore {
 
   dds_entity_t handle() const { return participant_; }
   bool secured() const { return secured_; }
-  cyclonedds::BatchFlusher& batch_flusher() { return batch_flusher_; }
+  BatchFlusher& batch_flusher() { return batch_flusher_; }
   const Gid& gid() const { return gid_; }
   uint32_t domain_id() const { return domain_id_; }
 
@@ -453,7 +453,7 @@ class ParticipantCore {
   dds_entity_t participant_ = 0;
   bool secured_ = false;
   Gid gid_;
-  cyclonedds::BatchFlusher batch_flusher_;  // outlives the writers: they hold the core
+  BatchFlusher batch_flusher_;  // outlives the writers: they hold the core
   std::vector<std::unique_ptr<BuiltinArg>> builtin_args_;
 
   detail::GraphDispatcher graph_{"mantis_rmw/cyclonedds"};
@@ -500,7 +500,7 @@ class CycloneWriter final : public Writer, private EndpointBase {
     dds_lset_offered_incompatible_qos(listener.get(), &CycloneWriter::on_offered_incompatible_qos);
     dds_lset_offered_deadline_missed(listener.get(), &CycloneWriter::on_offered_deadline_missed);
     batches_ = options.batch_writes;
-    if (batches_) cyclonedds::enable_batching();
+    if (batches_) enable_batching();
     entity_ = dds_create_writer(core_->handle(), topic_entity_, dqos.get(), listener.get());
     if (entity_ < 0) {
       const dds_return_t rc = entity_;
@@ -588,9 +588,9 @@ class CycloneWriter final : public Writer, private EndpointBase {
   // With batching on in the process (write_batching.hpp) Cyclone only queues
   // the sample: send it now unless this writer batches and it is small.
   void after_write(std::size_t size) {
-    if (batches_ && size <= cyclonedds::kMaxBatchedSampleBytes) {
+    if (batches_ && size <= kMaxBatchedSampleBytes) {
       queued_.store(true);
-    } else if (batches_ || cyclonedds::batching_enabled()) {
+    } else if (batches_ || batching_enabled()) {
       dds_write_flush(entity_);
     }
   }

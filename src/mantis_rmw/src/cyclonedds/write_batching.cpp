@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <atomic>
 
-namespace mantis::rmw::cyclonedds {
+namespace mantis::rmw::cyclone {
 
 namespace {
 std::atomic<bool> g_batching{false};
@@ -63,4 +63,4 @@ void BatchFlusher::run() {
   }
 }
 
-}  // namespace mantis::rmw::cyclonedds
+}  // namespace mantis::rmw::cyclone

@@ -12,14 +12,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
-#include <cstdint>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include <dds/dds.h>
 
-namespace mantis::rmw::cyclonedds {
+namespace mantis::rmw::cyclone {
 
 /// Samples up to this many CDR bytes are batched; a larger one is sent at once,
 /// together with whatever small samples are queued before it. Measured with
@@ -66,4 +65,4 @@ class BatchFlusher {
   std::thread thread_;
 };
 
-}  // namespace mantis::rmw::cyclonedds
+}  // namespace mantis::rmw::cyclone
