@@ -99,6 +99,11 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     mantis_detection TIMEOUT 300)
   target_compile_definitions(test_shipped_models PRIVATE
     MANTIS_DETECTION_WORKSPACE_ROOT="${MANTIS_WORKSPACE_ROOT}")
+  # CLI: detections saved by `eval --models --save-detections` score the same through
+  # `eval --detections` (two generated scenes, the shipped models).
+  add_test(NAME test_cli_save_detections COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/test_cli_save_detections.sh
+    $<TARGET_FILE:mantis-detect> ${MANTIS_WORKSPACE_ROOT}/config/models)
+  set_tests_properties(test_cli_save_detections PROPERTIES TIMEOUT 200)
   # CLI: the hand-made dataset through `mantis-detect import` (3 labels, 1 of 2 scenes with depth).
   add_test(NAME test_cli_import COMMAND mantis-detect import
     --dataset ${CMAKE_CURRENT_SOURCE_DIR}/test/data/tiny_dataset --json)

@@ -5,8 +5,9 @@
 //            AP, maximum F1)
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -220,6 +221,7 @@ struct TrainingKnobs
   int aspect_clusters = ModelTrainingParams{}.aspect_clusters.max_clusters;
   int cross_fit_folds = ModelTrainingParams{}.cross_fit_folds;
   int max_mining_scenes = ModelTrainingParams{}.max_mining_scenes;
+  int max_calibration_scenes = ModelTrainingParams{}.max_calibration_scenes;
   double share_factor = ModelTrainingParams{}.aspect_clusters.share_factor;
   int num_patches = ModelTrainingParams{}.num_patches;
   int boost_rounds = ModelTrainingParams{}.boost_rounds;
@@ -228,6 +230,8 @@ struct TrainingKnobs
   int hard_negatives_per_image = ModelTrainingParams{}.hard_negatives_per_image;
   bool include_truncated = !ModelTrainingParams{}.skip_truncated;
   bool combined_uses_3d = ModelTrainingParams{}.combined_uses_patch_3d;
+  bool squared_3d = ModelTrainingParams{}.squared_3d_features;
+  std::string combined_candidates = ModelTrainingParams{}.combined_candidates;
 };
 
 void add_knobs(CLI::App * app, TrainingKnobs & k)
@@ -241,6 +245,9 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
   app->add_option("--max-mining-scenes", k.max_mining_scenes,
     "hard-negative mining looks at most at this many training scenes (0 = all)")->capture_default_str()
     ->check(CLI::NonNegativeNumber);
+  app->add_option("--calibration-scenes", k.max_calibration_scenes,
+    "the score calibrations and the features_3d / combined fits look at most at this many training scenes "
+    "(evenly spaced; 0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--aspect-share", k.share_factor,
     "a box also trains the sub-model of another aspect group within this aspect factor (1 = off)")
     ->capture_default_str()->check(CLI::Range(1.0, 10.0));
@@ -256,8 +263,16 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
     ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_flag("--include-truncated,!--skip-truncated", k.include_truncated,
     "use labels truncated by the image border as positives too")->capture_default_str();
+  app->add_option("--combined-candidates", k.combined_candidates,
+    "combined rescores the detections of patch_3d (with their score and the 3-D features) or the candidates of "
+    "patch_2d (with their score, the window's patch_3d score and the 3-D features)")->capture_default_str()
+    ->check(CLI::IsMember({"patch_3d", "patch_2d"}));
   app->add_flag("!--combined-2d-only", k.combined_uses_3d,
-    "combined takes the patch_2d score and the 3-D features only (default: also the window's patch_3d score)");
+    "with --combined-candidates patch_2d: combined takes the patch_2d score and the 3-D features only (default: "
+    "also the window's patch_3d score)");
+  app->add_flag("!--linear-3d", k.squared_3d,
+    "features_3d and combined are linear in the 3-D features (default: each feature also enters squared, so a "
+    "band of metric size or height is learnable)");
 }
 
 /// Drops the first `skip` scenes, then keeps at most `max` (0 = all).
@@ -296,6 +311,7 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.aspect_clusters.max_clusters = k.aspect_clusters;
   p.cross_fit_folds = k.cross_fit_folds;
   p.max_mining_scenes = k.max_mining_scenes;
+  p.max_calibration_scenes = k.max_calibration_scenes;
   p.aspect_clusters.share_factor = k.share_factor;
   p.num_patches = k.num_patches;
   p.boost_rounds = k.boost_rounds;
@@ -304,6 +320,8 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.hard_negatives_per_image = k.hard_negatives_per_image;
   p.skip_truncated = !k.include_truncated;
   p.combined_uses_patch_3d = k.combined_uses_3d;
+  p.squared_3d_features = k.squared_3d;
+  p.combined_candidates = k.combined_candidates;
   return p;
 }
 
@@ -329,7 +347,8 @@ int run_train(const TrainOptions & o, const std::string & cmd)
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s; training...\n", ds.scenes.size(), o.dataset.c_str(),
     seconds_since(t0));
   std::vector<ClassTrainingLog> log;
-  ModelSet models = ModelSet::train(ds.scenes, training_params(o.classes, o.seed, o.knobs), &log);
+  ModelSet models = ModelSet::train(ds.scenes, training_params(o.classes, o.seed, o.knobs), &log,
+    [t0](const std::string & stage) {std::fprintf(stderr, "[%6.0f s] %s\n", seconds_since(t0), stage.c_str());});
   for (const auto & l : log) {
     std::string aspects;
     for (const double a : l.sub_model_aspects) {
@@ -387,6 +406,7 @@ struct EvalOptions
   int folds = 5;
   bool json = false;
   std::string pr_out;
+  std::string save_detections;
   std::string classes = "mug,cup,stapler";
   std::uint64_t seed = 1;
   bool cascades = true;
@@ -458,6 +478,18 @@ int run_eval_dataset(const EvalOptions & o)
     }
     results.emplace_back(det, std::move(r));
   }
+  if (!o.save_detections.empty()) {
+    std::filesystem::create_directories(o.save_detections);
+    for (const auto & [det, d] : dets) {
+      const std::string path = (std::filesystem::path(o.save_detections) / ("detections_" + det + ".json")).string();
+      std::ofstream f(path);
+      f << detections_to_json(d) << "\n";
+      if (!f) {
+        throw std::runtime_error("cannot write '" + path + "'");
+      }
+      std::fprintf(stderr, "wrote %s (%zu detections)\n", path.c_str(), d.size());
+    }
+  }
   if (!o.pr_out.empty()) {
     std::filesystem::create_directories(o.pr_out);
     for (const auto & cls : classes) {
@@ -507,6 +539,9 @@ int main(int argc, char ** argv)
     ->needs(ds_opt);
   eval->add_option("--folds", eo.folds, "cross-validation folds (scene i is in fold i mod folds)")->capture_default_str();
   eval->add_option("--pr-out", eo.pr_out, "folder for precision-recall plots pr_CLASS.png (2-D vs 3-D)");
+  eval->add_option("--save-detections", eo.save_detections,
+    "folder for each detector's detections, detections_DETECTOR.json (DATASET_FORMAT.md; image_id = the "
+    "dataset's image id), to inspect or to score again with --detections")->needs(ds_opt);
   eval->add_option("--classes", eo.classes, "comma-separated classes")->capture_default_str();
   eval->add_option("--seed", eo.seed, "training seed")->capture_default_str();
   eval->add_option("--skip-scenes", eo.skip_scenes, "drop the first N scenes (e.g. a fixed split: train with "

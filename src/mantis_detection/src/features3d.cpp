@@ -102,8 +102,9 @@ Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
 
 void validate(const LogisticParams & params)
 {
-  if (!(params.l2 >= 0.0) || params.max_iterations < 1 || !(params.tolerance > 0.0)) {
-    throw std::invalid_argument("LogisticParams: need l2 >= 0, max_iterations >= 1, tolerance > 0");
+  if (!(params.l2 >= 0.0) || params.max_iterations < 1 || !(params.tolerance > 0.0) || params.squared_from < -1) {
+    throw std::invalid_argument("LogisticParams: need l2 >= 0, max_iterations >= 1, tolerance > 0, "
+      "squared_from >= -1");
   }
 }
 
@@ -116,6 +117,11 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
   if (n < 2 || d < 1 || labels.size() != static_cast<std::size_t>(n)) {
     throw std::invalid_argument("LogisticRegression::fit: need >= 2 samples and one label per row");
   }
+  if (params.squared_from >= d) {
+    throw std::invalid_argument("LogisticRegression::fit: squared_from " + std::to_string(params.squared_from) +
+      " is not below the number of inputs (" + std::to_string(d) + ")");
+  }
+  squared_from_ = params.squared_from;
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const int l = labels[static_cast<std::size_t>(i)];
@@ -130,15 +136,19 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
     const double sd = std::sqrt((x.col(j).array() - mean_[j]).square().mean());
     scale_[j] = sd > 1e-12 ? sd : 1.0;
   }
-  // Design matrix with a bias column last.
-  Eigen::MatrixXd a(n, d + 1);
+  // Design matrix [z, z_s^2, 1].
+  const Eigen::Index m = d + (squared_from_ >= 0 ? d - squared_from_ : 0);
+  Eigen::MatrixXd a(n, m + 1);
   for (Eigen::Index j = 0; j < d; ++j) {
     a.col(j) = (x.col(j).array() - mean_[j]) / scale_[j];
   }
-  a.col(d).setOnes();
-  Eigen::VectorXd beta = Eigen::VectorXd::Zero(d + 1);
-  Eigen::MatrixXd reg = Eigen::MatrixXd::Identity(d + 1, d + 1) * params.l2;
-  reg(d, d) = 0.0;
+  for (Eigen::Index j = d; j < m; ++j) {
+    a.col(j) = a.col(j - d + squared_from_).array().square();
+  }
+  a.col(m).setOnes();
+  Eigen::VectorXd beta = Eigen::VectorXd::Zero(m + 1);
+  Eigen::MatrixXd reg = Eigen::MatrixXd::Identity(m + 1, m + 1) * params.l2;
+  reg(m, m) = 0.0;
   iterations_ = 0;
   for (int it = 0; it < params.max_iterations; ++it) {
     const Eigen::VectorXd eta = a * beta;
@@ -153,17 +163,24 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
       break;
     }
   }
-  w_ = beta.head(d);
-  b_ = beta[d];
+  w_ = beta.head(m);
+  b_ = beta[m];
 }
 
 double LogisticRegression::decision(const Eigen::VectorXd & x) const
 {
-  if (x.size() != w_.size()) {
-    throw std::invalid_argument("LogisticRegression: expected " + std::to_string(w_.size()) +
+  const Eigen::Index d = mean_.size();
+  if (x.size() != d) {
+    throw std::invalid_argument("LogisticRegression: expected " + std::to_string(d) +
       " features, got " + std::to_string(x.size()));
   }
-  return ((x - mean_).array() / scale_.array()).matrix().dot(w_) + b_;
+  const Eigen::VectorXd z = ((x - mean_).array() / scale_.array()).matrix();
+  double v = z.dot(w_.head(d)) + b_;
+  if (squared_from_ >= 0) {
+    const Eigen::Index k = d - squared_from_;
+    v += z.tail(k).array().square().matrix().dot(w_.tail(k));
+  }
+  return v;
 }
 
 double LogisticRegression::probability(const Eigen::VectorXd & x) const
@@ -191,6 +208,9 @@ std::string LogisticRegression::to_yaml() const
   o << YAML::Key << "weights" << YAML::Value;
   seq(w_);
   o << YAML::Key << "bias" << YAML::Value << b_;
+  if (squared_from_ >= 0) {
+    o << YAML::Key << "squared_from" << YAML::Value << squared_from_;
+  }
   o << YAML::EndMap;
   return std::string(o.c_str()) + "\n";
 }
@@ -224,8 +244,21 @@ LogisticRegression LogisticRegression::from_yaml(const std::string & text)
   m.mean_ = vec("mean");
   m.scale_ = vec("scale");
   m.w_ = vec("weights");
-  if (m.mean_.size() != m.w_.size() || m.scale_.size() != m.w_.size() || m.w_.size() == 0) {
-    throw std::invalid_argument("logistic model: 'mean', 'scale' and 'weights' must have the same non-zero length");
+  if (root["squared_from"]) {
+    try {
+      m.squared_from_ = root["squared_from"].as<int>();
+    } catch (const YAML::Exception &) {
+      throw std::invalid_argument("logistic model: 'squared_from' must be an integer");
+    }
+    if (m.squared_from_ < 0 || m.squared_from_ >= m.mean_.size()) {
+      throw std::invalid_argument("logistic model: 'squared_from' must index one of the " +
+        std::to_string(m.mean_.size()) + " inputs");
+    }
+  }
+  const Eigen::Index want = m.mean_.size() + (m.squared_from_ >= 0 ? m.mean_.size() - m.squared_from_ : 0);
+  if (m.scale_.size() != m.mean_.size() || m.w_.size() != want || m.mean_.size() == 0) {
+    throw std::invalid_argument("logistic model: 'mean' and 'scale' must have the same non-zero length, and "
+      "'weights' one per input plus one per squared input (" + std::to_string(want) + ")");
   }
   if ((m.scale_.array() <= 0.0).any()) {
     throw std::invalid_argument("logistic model: 'scale' entries must be > 0");

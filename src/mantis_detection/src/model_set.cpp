@@ -176,8 +176,13 @@ struct ClassModel
   std::vector<PatchDetector> det_3d;
   std::vector<PatchDetector> candidates;  ///< patch_2d sub-models, detection-time params for candidates
   LogisticRegression features_3d;      ///< [3-D features]
-  LogisticRegression combined;         ///< [patch_2d candidate score, (patch_3d score,) 3-D features]
+  /// [patch_3d score, 3-D features] (combined_from_3d) or [patch_2d candidate score, (patch_3d
+  /// window score,) 3-D features]; the 3-D features also squared when the file says so.
+  LogisticRegression combined;
   bool combined_uses_3d = false;       ///< combined's inputs include the window's patch_3d score
+  /// combined rescores patch_3d's detections ([patch_3d score, 3-D features]) instead of
+  /// patch_2d's candidates.
+  bool combined_from_3d = false;
   int candidates_per_image = 40;
   bool has_2d = false;
   bool has_3d = false;
@@ -239,10 +244,13 @@ Eigen::VectorXd combined_row(double score_2d, double score_3d, const Eigen::Vect
 /// Scores of candidate windows by a 3-D logistic model.
 std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d)
 {
-  const auto cands = run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image);
+  const bool from_3d = with_2d && m.combined_from_3d;
+  const auto cands = from_3d ? run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections) :
+    run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image);
   std::vector<ClassDetection> out(cands.size());
   std::vector<std::exception_ptr> failed(cands.size());
-  // Candidates are scored independently (features, and the patch_3d score on each crop).
+  // Candidates are scored independently (features, and for patch_2d candidates the patch_3d score
+  // on each crop).
   cv::parallel_for_(cv::Range(0, static_cast<int>(cands.size())), [&](const cv::Range & range) {
     for (int i = range.start; i < range.end; ++i) {
       try {
@@ -251,7 +259,7 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
         double v = 0.0;
         if (!with_2d) {
           v = m.features_3d.decision(f);
-        } else if (m.combined_uses_3d) {
+        } else if (m.combined_uses_3d && !from_3d) {
           v = m.combined.decision(combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f));
         } else {
           v = m.combined.decision(combine_features(c.score, f));
@@ -433,6 +441,9 @@ void ModelTrainingParams::validate() const
   if (!(scale_step > 1.0)) {
     fail("scale_step must be > 1");
   }
+  if (combined_candidates != "patch_2d" && combined_candidates != "patch_3d") {
+    fail("combined_candidates must be patch_2d or patch_3d, not '" + combined_candidates + "'");
+  }
   try {
     aspect_clusters.validate();
   } catch (const std::invalid_argument & e) {
@@ -491,8 +502,44 @@ ModelManifest & ModelSet::manifest()
   return impl_->manifest;
 }
 
-std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std::string & detector) const
+std::vector<ClassDetection> suppress_across_classes(const std::vector<ClassDetection> & detections,
+  double iou_threshold)
 {
+  // Greedy, most probable first: a detection is dropped when it overlaps a kept one of another class.
+  std::vector<std::size_t> order(detections.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    order[i] = i;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return detections[a].probability > detections[b].probability;
+    });
+  std::vector<char> keep(detections.size(), 0);
+  std::vector<std::size_t> kept;
+  for (const std::size_t i : order) {
+    const auto & d = detections[i];
+    const bool beaten = std::any_of(kept.begin(), kept.end(), [&](std::size_t j) {
+        return detections[j].class_name != d.class_name && iou(d.box, detections[j].box) > iou_threshold;
+      });
+    if (!beaten) {
+      keep[i] = 1;
+      kept.push_back(i);
+    }
+  }
+  std::vector<ClassDetection> out;
+  for (std::size_t i = 0; i < detections.size(); ++i) {
+    if (keep[i] != 0) {
+      out.push_back(detections[i]);
+    }
+  }
+  return out;
+}
+
+std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std::string & detector,
+  double cross_class_iou) const
+{
+  if (!(cross_class_iou >= 0.0 && cross_class_iou <= 1.0)) {
+    throw std::invalid_argument("ModelSet::detect: cross_class_iou must be in [0, 1]");
+  }
   const auto & names = detector_names();
   if (std::find(names.begin(), names.end(), detector) == names.end()) {
     throw std::invalid_argument("ModelSet::detect: unknown detector '" + detector +
@@ -524,7 +571,7 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
     }
     out.insert(out.end(), d.begin(), d.end());
   }
-  return out;
+  return cross_class_iou < 1.0 ? suppress_across_classes(out, cross_class_iou) : out;
 }
 
 namespace
@@ -692,7 +739,7 @@ SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const Sce
 }
 
 void fit_logistic(LogisticRegression & lr, const std::vector<Eigen::VectorXd> & rows, const std::vector<int> & y,
-  const std::string & cls, const std::string & what)
+  const std::string & cls, const std::string & what, int squared_from = -1)
 {
   if (rows.empty() || std::count(y.begin(), y.end(), 1) == 0 || std::count(y.begin(), y.end(), 0) == 0) {
     throw std::invalid_argument("ModelSet::train: class '" + cls + "': " + what +
@@ -702,7 +749,9 @@ void fit_logistic(LogisticRegression & lr, const std::vector<Eigen::VectorXd> & 
   for (std::size_t k = 0; k < rows.size(); ++k) {
     x.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
   }
-  lr.fit(x, y);
+  LogisticParams lp;
+  lp.squared_from = squared_from;
+  lr.fit(x, y, lp);
 }
 
 /// Per sub-model calibration from its detections above its threshold (positive: IoU > 0.5 with a
@@ -743,8 +792,13 @@ std::vector<std::size_t> evenly_spaced(std::size_t n, int max_count)
 }  // namespace
 
 ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params,
-  std::vector<ClassTrainingLog> * log)
+  std::vector<ClassTrainingLog> * log, const TrainingProgress & progress)
 {
+  auto stage = [&](const std::string & cls, const std::string & what) {
+      if (progress) {
+        progress(cls + ": " + what);
+      }
+    };
   params.validate();
   if (scenes.empty()) {
     throw std::invalid_argument("ModelSet::train: no training scenes");
@@ -773,8 +827,12 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     ClassTrainingLog lg;
     lg.class_name = cls;
     lg.sub_model_aspects = lab.aspects;
+    const std::string groups = std::to_string(lab.aspects.size()) + " aspect sub-model(s) on " +
+      std::to_string(scenes.size()) + " scenes";
+    stage(cls, "patch_2d, " + groups);
     const auto d2 = train_groups(scenes, every, lab, cls, params, class_seed, false, params.max_mining_scenes,
       &lg.positives, &lg.patches_2d);
+    stage(cls, "patch_3d, " + groups);
     const auto d3 = train_groups(scenes, every, lab, cls, params, class_seed, true, params.max_mining_scenes,
       nullptr, &lg.patches_3d);
 
@@ -810,12 +868,15 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         const int mining = params.max_mining_scenes > 0 ?
           std::max(1, params.max_mining_scenes * (folds - 1) / folds) : 0;
         const std::uint64_t fs = class_seed + 100 * static_cast<std::uint64_t>(f + 1);
+        stage(cls, "cross-fitting fold " + std::to_string(f + 1) + "/" + std::to_string(folds) + " (patch_2d and " +
+          "patch_3d on " + std::to_string(train_idx.size()) + " scenes, detection on the rest)");
         collect(train_groups(scenes, train_idx, lab, cls, params, fs, false, mining, nullptr, nullptr),
           train_groups(scenes, train_idx, lab, cls, params, fs, true, mining, nullptr, nullptr), f);
       }
     } else {
       collect(d2, d3, 0);
     }
+    stage(cls, "calibration, features_3d and combined on " + std::to_string(cal.size()) + " scenes");
     const auto cal2 = calibrate_groups(d2, found2, cal, lab, cls, "patch_2d");
     const auto cal3 = calibrate_groups(d3, found3, cal, lab, cls, "patch_3d");
     for (std::size_t g = 0; g < d2.size(); ++g) {
@@ -827,32 +888,51 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.patch_2d.nms_iou = d2.front().params().nms_iou;
     m.patch_3d.nms_iou = d3.front().params().nms_iou;
     m.has_2d = m.has_3d = true;
-    m.combined_uses_3d = params.combined_uses_patch_3d;
+    m.combined_from_3d = params.combined_candidates == "patch_3d";
+    m.combined_uses_3d = params.combined_uses_patch_3d && !m.combined_from_3d;
     m.prepare();
 
-    // features_3d / combined: the merged candidates of the calibration scenes, rescored.
-    std::vector<int> yc;
+    // features_3d / combined: the merged candidates of the calibration scenes (as run_patch_model
+    // merges them at detection time), rescored.
+    auto merged = [&](const PatchModel & pm, const SceneDetections & found, int max_detections) {
+        std::vector<ClassDetection> all;
+        for (std::size_t g = 0; g < pm.subs.size(); ++g) {
+          append_scored(cls, pm.subs[g], false, found[g], all);
+        }
+        if (pm.subs.size() > 1) {
+          all = merge_detections(all, pm.nms_iou, max_detections);
+        } else {
+          std::stable_sort(all.begin(), all.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
+        }
+        return all;
+      };
+    std::vector<int> y2, yc;
     std::vector<Eigen::VectorXd> f3, fc;
     for (std::size_t j = 0; j < cal.size(); ++j) {
       const SceneInput in = scenes[cal[j]].input();
-      std::vector<ClassDetection> all;
-      for (std::size_t g = 0; g < d2.size(); ++g) {
-        append_scored(cls, m.patch_2d.subs[g], false, found2[j][g], all);
-      }
-      if (d2.size() > 1) {
-        all = merge_detections(all, m.patch_2d.nms_iou, params.candidates_per_image);
-      }
-      for (const auto & c : all) {
+      for (const auto & c : merged(m.patch_2d, found2[j], params.candidates_per_image)) {
         const auto f = window_features(in, c.box);
         f3.push_back(f);
-        fc.push_back(m.combined_uses_3d ?
-          combined_row(c.score, window_score_3d(m.patch_3d, scorer3[fold_of[j]], in, c.box), f) :
-          combine_features(c.score, f));
-        yc.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
+        y2.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
+        if (!m.combined_from_3d) {
+          fc.push_back(m.combined_uses_3d ?
+            combined_row(c.score, window_score_3d(m.patch_3d, scorer3[fold_of[j]], in, c.box), f) :
+            combine_features(c.score, f));
+          yc.push_back(y2.back());
+        }
+      }
+      if (m.combined_from_3d) {
+        for (const auto & c : merged(m.patch_3d, found3[j], m.patch_3d.max_detections)) {
+          fc.push_back(combine_features(c.score, window_features(in, c.box)));
+          yc.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
+        }
       }
     }
-    fit_logistic(m.features_3d, f3, yc, cls, "features_3d");
-    fit_logistic(m.combined, fc, yc, cls, "combined");
+    // The 3-D features (not the detector scores) also enter squared: most of them tell an object
+    // by a band (metric size, height above the support), which a linear term cannot express.
+    const int scores = m.combined_uses_3d ? 2 : 1;
+    fit_logistic(m.features_3d, f3, y2, cls, "features_3d", params.squared_3d_features ? 0 : -1);
+    fit_logistic(m.combined, fc, yc, cls, "combined", params.squared_3d_features ? scores : -1);
     m.has_f3d = m.has_comb = true;
     lg.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     set.impl_->manifest.training_seconds[cls] = lg.seconds;
@@ -937,12 +1017,15 @@ void ModelSet::save(const std::string & dir) const
         }
         e << YAML::EndSeq;
       } else {
+        const bool from_3d = d == "combined" && m.combined_from_3d;
         e << YAML::Key << "candidates" << YAML::Value << YAML::BeginMap;
-        e << YAML::Key << "detector" << YAML::Value << "patch_2d";
+        e << YAML::Key << "detector" << YAML::Value << (from_3d ? "patch_3d" : "patch_2d");
         e << YAML::Key << "per_image" << YAML::Value << m.candidates_per_image;
-        e << YAML::Key << "score" << YAML::Value << (m.patch_2d.raw_scores ? kRawScore : kCalibratedScore);
+        e << YAML::Key << "score" << YAML::Value <<
+          ((from_3d ? m.patch_3d : m.patch_2d).raw_scores ? kRawScore : kCalibratedScore);
         e << YAML::EndMap;
         e << YAML::Key << "features" << YAML::Value << (d != "combined" ? "[3-D features]" :
+          from_3d ? "[patch_3d score, 3-D features]" :
           m.combined_uses_3d ? "[patch_2d score, patch_3d score, 3-D features]" : "[patch_2d score, 3-D features]");
         if (d == "combined") {
           e << YAML::Key << "uses_patch_3d" << YAML::Value << m.combined_uses_3d;
@@ -1034,7 +1117,7 @@ ModelSet ModelSet::load(const std::string & dir)
     }
     ClassModel m;
     m.name = cls;
-    std::vector<bool> candidate_raw;  // per features_3d / combined file
+    std::vector<std::pair<bool, bool>> candidate_raw;  // per features_3d / combined file: (from patch_3d, raw)
     for (const auto & det : detector_names()) {
       if (!entry[det]) {
         continue;  // a detector without a file is simply not available (has() says so)
@@ -1120,16 +1203,26 @@ ModelSet ModelSet::load(const std::string & dir)
           if (m.candidates_per_image < 1) {
             throw ModelFileError("'" + path + "': field 'candidates.per_image' must be >= 1");
           }
-          candidate_raw.push_back(raw_score(c, "candidates"));
-          LogisticRegression lr = LogisticRegression::from_yaml(YAML::Dump(need(n, "logistic", path, "top level")));
           const bool comb = det == "combined";
+          const std::string source = c["detector"] ? c["detector"].as<std::string>() : "patch_2d";
+          if (source != "patch_2d" && !(comb && source == "patch_3d")) {
+            throw ModelFileError("'" + path + "': field 'candidates.detector' must be patch_2d" +
+              std::string(comb ? " or patch_3d" : ""));
+          }
+          candidate_raw.emplace_back(source == "patch_3d", raw_score(c, "candidates"));
+          LogisticRegression lr = LogisticRegression::from_yaml(YAML::Dump(need(n, "logistic", path, "top level")));
           if (comb) {
+            m.combined_from_3d = source == "patch_3d";
             m.combined_uses_3d = !v1 && need(n, "uses_patch_3d", path, "top level").as<bool>();
+            if (m.combined_from_3d && m.combined_uses_3d) {
+              throw ModelFileError("'" + path + "': uses_patch_3d must be false with patch_3d candidates (their "
+                "patch_3d score is the first input)");
+            }
           }
           const Eigen::Index want = kNumFeatures3d + (comb ? (m.combined_uses_3d ? 2 : 1) : 0);
-          if (lr.weights().size() != want) {
-            throw ModelFileError("'" + path + "': field 'logistic.weights' must hold " + std::to_string(want) +
-              " numbers");
+          if (lr.inputs() != want) {
+            throw ModelFileError("'" + path + "': field 'logistic.mean' must hold " + std::to_string(want) +
+              " numbers (one per input)");
           }
           (comb ? m.combined : m.features_3d) = std::move(lr);
           (comb ? m.has_comb : m.has_f3d) = true;
@@ -1140,17 +1233,20 @@ ModelSet ModelSet::load(const std::string & dir)
         throw ModelFileError("'" + path + "': bad value: " + e.what());
       }
     }
-    if ((m.has_f3d || m.has_comb) && !m.has_2d) {
+    if ((m.has_f3d || (m.has_comb && !m.combined_from_3d)) && !m.has_2d) {
       throw ModelFileError("'" + mpath + "': class '" + cls +
         "': features_3d / combined need the patch_2d model (their candidate windows)");
     }
-    if (m.has_comb && m.combined_uses_3d && !m.has_3d) {
-      throw ModelFileError("'" + mpath + "': class '" + cls + "': combined (uses_patch_3d) needs the patch_3d model");
+    if (m.has_comb && (m.combined_uses_3d || m.combined_from_3d) && !m.has_3d) {
+      throw ModelFileError("'" + mpath + "': class '" + cls + "': combined (" +
+        (m.combined_from_3d ? "patch_3d candidates" : "uses_patch_3d") + ") needs the patch_3d model");
     }
-    for (const bool raw : candidate_raw) {
-      if (m.has_2d && raw != m.patch_2d.raw_scores) {
+    for (const auto & [from_3d, raw] : candidate_raw) {
+      const PatchModel & source = from_3d ? m.patch_3d : m.patch_2d;
+      if ((from_3d ? m.has_3d : m.has_2d) && raw != source.raw_scores) {
         throw ModelFileError("'" + mpath + "': class '" + cls + "': the candidates' score convention of features_3d / "
-          "combined (" + (raw ? kRawScore : kCalibratedScore) + ") differs from the patch_2d model's");
+          "combined (" + (raw ? kRawScore : kCalibratedScore) + ") differs from the " +
+          (from_3d ? "patch_3d" : "patch_2d") + " model's");
       }
     }
     m.prepare();

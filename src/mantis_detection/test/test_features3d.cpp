@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -86,6 +88,58 @@ TEST(Features3d, LogisticRegressionSeparatesSyntheticSets)
   again.fit(x, y, LogisticParams{});
   EXPECT_EQ(again.weights(), lr.weights());
   EXPECT_THROW(lr.fit(x, std::vector<int>(n, 2)), std::invalid_argument);
+}
+
+TEST(Features3d, SquaredInputsLearnABand)
+{
+  // Positives have feature 1 in a band (|x1| < 1, like a plausible metric size), negatives on both
+  // sides of it; feature 0 is noise. No single threshold on x1 separates them, its square does.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  const int n = 600;
+  Eigen::MatrixXd x(n, 2);
+  std::vector<int> y(n);
+  for (int i = 0; i < n; ++i) {
+    x(i, 0) = u(rng);
+    x(i, 1) = u(rng);
+    y[static_cast<std::size_t>(i)] = std::abs(x(i, 1)) < 1.0 ? 1 : 0;
+  }
+  auto accuracy = [&](const LogisticRegression & lr) {
+      int ok = 0;
+      for (int i = 0; i < n; ++i) {
+        ok += (lr.probability(x.row(i).transpose()) > 0.5) == (y[static_cast<std::size_t>(i)] == 1) ? 1 : 0;
+      }
+      return static_cast<double>(ok) / n;
+    };
+  LogisticRegression linear;
+  linear.fit(x, y);
+  LogisticParams sq;
+  sq.squared_from = 1;
+  LogisticRegression band;
+  band.fit(x, y, sq);
+  // Linear: no better than always saying "negative" (2 / 3 of the samples).
+  EXPECT_LT(accuracy(linear), 0.72);
+  EXPECT_GT(accuracy(band), 0.95);
+  EXPECT_EQ(band.inputs(), 2);
+  EXPECT_EQ(band.squared_from(), 1);
+  ASSERT_EQ(band.weights().size(), 3);
+  EXPECT_LT(band.weights()[2], 0.0) << "far from the band's centre is less likely";
+  // The model file keeps the squared inputs; a bad index is refused naming the field.
+  const LogisticRegression back = LogisticRegression::from_yaml(band.to_yaml());
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_NEAR(back.decision(x.row(i).transpose()), band.decision(x.row(i).transpose()), 1e-12);
+  }
+  std::string text = band.to_yaml();
+  text.replace(text.find("squared_from: 1"), 15, "squared_from: 2");
+  try {
+    LogisticRegression::from_yaml(text);
+    ADD_FAILURE() << "squared_from past the inputs must be refused";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("squared_from"), std::string::npos) << e.what();
+  }
+  sq.squared_from = 2;
+  EXPECT_THROW(band.fit(x, y, sq), std::invalid_argument);
+  EXPECT_THROW(band.decision(Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
 namespace

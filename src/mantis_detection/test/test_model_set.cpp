@@ -3,7 +3,8 @@
 // 3-D beating 2-D where only depth tells objects from pictures, and model-file errors naming the
 // file and field. Also the logistic model's YAML round trip, aspect clustering of training boxes,
 // merging of aspect sub-models' detections, a class with two aspect groups getting two
-// sub-models, and format-1 (single-model) files still loading.
+// sub-models, format-1 (single-model) files still loading, and combined rescoring patch_3d's
+// detections.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +100,7 @@ TEST_F(ModelSetTest, TrainsEveryDetectorWithProbabilities)
       }
     }
   }
+  EXPECT_THROW(models_->detect((*test_)[0].input(), "patch_2d", 1.5), std::invalid_argument);
   EXPECT_FALSE(models_->has("cascade_depth"));
   EXPECT_THROW(models_->detect((*test_)[0].input(), "cascade_depth"), std::invalid_argument);
   SceneInput no_depth = (*test_)[0].input();
@@ -144,6 +146,45 @@ TEST_F(ModelSetTest, SaveLoadGivesSameDetections)
       EXPECT_NEAR(a[i].probability, b[i].probability, 1e-6) << d;
     }
   }
+}
+
+TEST_F(ModelSetTest, CombinedRescoresPatch3dDetections)
+{
+  // Default training: combined's candidates are patch_3d's detections, so it reports exactly
+  // patch_3d's windows, rescored (its inputs: patch_3d score and 3-D features, squared too).
+  for (int k = 0; k < 3; ++k) {
+    const auto p3 = models_->detect((*test_)[k].input(), "patch_3d");
+    const auto comb = models_->detect((*test_)[k].input(), "combined");
+    ASSERT_EQ(comb.size(), p3.size());
+    for (const auto & c : comb) {
+      EXPECT_TRUE(std::any_of(p3.begin(), p3.end(), [&](const auto & d) {return iou(d.box, c.box) > 0.999;}))
+        << "combined window not among patch_3d's";
+    }
+  }
+  const fs::path dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_comb3d";
+  fs::remove_all(dir);
+  models_->save(dir.string());
+  const YAML::Node n = YAML::LoadFile((dir / "mug_combined.yaml").string());
+  EXPECT_EQ(n["candidates"]["detector"].as<std::string>(), "patch_3d");
+  EXPECT_FALSE(n["uses_patch_3d"].as<bool>());
+  EXPECT_EQ(n["logistic"]["mean"].size(), 14u);
+  EXPECT_EQ(n["logistic"]["weights"].size(), 14u + 13u);
+  EXPECT_EQ(YAML::LoadFile((dir / "mug_features_3d.yaml").string())["candidates"]["detector"].as<std::string>(),
+    "patch_2d");
+  // An unknown candidate source is refused, naming the file and field.
+  YAML::Node bad = YAML::Clone(n);
+  bad["candidates"]["detector"] = "patch_9";
+  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(bad) << "\n";
+  try {
+    ModelSet::load(dir.string());
+    ADD_FAILURE() << "candidates.detector patch_9 must be refused";
+  } catch (const ModelFileError & e) {
+    EXPECT_NE(std::string(e.what()).find("candidates.detector"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mug_combined.yaml"), std::string::npos) << e.what();
+  }
+  ModelTrainingParams p = small_params();
+  p.combined_candidates = "patch_4d";
+  EXPECT_THROW(ModelSet::train(*train_, p), std::invalid_argument);
 }
 
 TEST(ModelSetFiles, ErrorsNameFileAndField)
@@ -235,6 +276,29 @@ TEST(AspectClusters, TightAspectsKeepOneAndLimitsHold)
   EXPECT_THROW(cluster_aspects(spread, p), std::invalid_argument);
 }
 
+TEST(CrossClass, OneObjectKeepsItsMostProbableClass)
+{
+  const Box obj{100, 100, 40, 50};
+  const Box near{104, 102, 40, 50};   // IoU with obj ~0.77
+  const Box apart{300, 100, 40, 50};
+  const std::vector<ClassDetection> in{
+    {"mug", obj, 0.9, 2.2}, {"mug", apart, 0.3, -0.8}, {"mug", near, 0.4, -0.4},
+    {"cup", near, 0.6, 0.4}, {"cup", apart, 0.7, 0.8}, {"stapler", obj, 0.9, 2.2}};
+  const auto out = suppress_across_classes(in, 0.5);
+  // Most probable first: stapler@obj ties with the earlier mug@obj and goes, cup@apart (0.7)
+  // stays, cup@near (0.6) loses to mug@obj (IoU 0.76), mug@near (0.4) stays (its rivals are gone
+  // and mug@obj is its own class: same-class overlaps are the detectors' own NMS), mug@apart loses
+  // to cup@apart.
+  std::vector<std::string> kept;
+  for (const auto & d : out) {
+    kept.push_back(d.class_name + (d.box.x == 300 ? "@apart" : d.box.x == 104 ? "@near" : "@obj"));
+  }
+  EXPECT_EQ(kept, (std::vector<std::string>{"mug@obj", "mug@near", "cup@apart"}));
+  EXPECT_EQ(suppress_across_classes(in, 1.0).size(), in.size());
+  // Only identical boxes compete: stapler@obj, mug@near and mug@apart go.
+  EXPECT_EQ(suppress_across_classes(in, 0.9).size(), 3u);
+}
+
 TEST(MergeDetections, OverlappingSubModelDetectionsMergeIntoOne)
 {
   // Sub-model A (wide window) and sub-model B (square window) both fire on one object; B also
@@ -315,7 +379,10 @@ TEST_F(ModelSetTest, FormatOneFilesStillLoad)
   const fs::path dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_format1";
   fs::remove_all(dir);
   ModelTrainingParams p = small_params();
-  p.combined_uses_patch_3d = false;  // format 1 knew combined = [patch_2d score, 3-D features] only
+  // Format 1 knew combined = [patch_2d score, 3-D features] on patch_2d candidates only.
+  p.combined_candidates = "patch_2d";
+  p.combined_uses_patch_3d = false;
+  p.squared_3d_features = false;
   const ModelSet current = ModelSet::train(*train_, p);
   current.save(dir.string());
   YAML::Node man = YAML::LoadFile((dir / "manifest.yaml").string());

@@ -56,6 +56,10 @@ struct LogisticParams
   double l2 = 1e-2;         ///< ridge penalty on the (standardised) weights, not the bias
   int max_iterations = 50;
   double tolerance = 1e-8;  ///< stop when the largest weight change falls below this
+  /// Inputs at this index and after also enter squared (the square of the standardised value), so
+  /// the model can learn a band -- "metric width near 8 cm", not only "wider is better": with the
+  /// linear term this is a diagonal Gaussian log-likelihood ratio per input. -1 = linear only.
+  int squared_from = -1;
 };
 
 void validate(const LogisticParams & params);
@@ -68,10 +72,15 @@ public:
   /// Rows of x are samples; labels 0 or 1.
   void fit(const Eigen::MatrixXd & x, const std::vector<int> & labels, const LogisticParams & params = {});
   double probability(const Eigen::VectorXd & x) const;
-  /// Log-odds w . standardise(x) + b.
+  /// Log-odds w . [z, z_s^2] + b, z = standardise(x), z_s the squared inputs (squared_from on).
   double decision(const Eigen::VectorXd & x) const;
+  /// Number of inputs x has.
+  Eigen::Index inputs() const { return mean_.size(); }
+  /// Linear weights, then those of the squared inputs.
   const Eigen::VectorXd & weights() const { return w_; }
   double bias() const { return b_; }
+  /// First squared input, -1 when none.
+  int squared_from() const { return squared_from_; }
   int iterations() const { return iterations_; }
   bool fitted() const { return w_.size() > 0; }
 
@@ -85,6 +94,7 @@ private:
   Eigen::VectorXd scale_;
   Eigen::VectorXd w_;
   double b_ = 0.0;
+  int squared_from_ = -1;
   int iterations_ = 0;
 };
 

@@ -14,11 +14,14 @@
 //   patch_2d     patch dictionary + Gentle Boost on intensity and gradient (vision only)
 //   patch_3d     the same with the depth channel and depth-based candidate pruning
 //   features_3d  3-D features of each patch_2d candidate window, logistic regression
-//   combined     patch_2d log-odds combined with the 3-D features (and by default the window's
-//                patch_3d log-odds) by logistic regression
+//   combined     patch_3d's detections rescored by logistic regression on their patch_3d log-odds
+//                and 3-D features (ModelTrainingParams::combined_candidates; models trained before
+//                stop 18 take patch_2d candidates: patch_2d log-odds, the window's patch_3d log-odds
+//                and the 3-D features)
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -91,6 +94,12 @@ struct AspectClusters
 /// empty list or a non-positive aspect.
 AspectClusters cluster_aspects(const std::vector<double> & aspects, const AspectClusteringParams & params);
 
+/// Greedy non-maximum suppression across classes: most probable first (ties: the earlier), a
+/// detection is dropped when it overlaps an already kept detection of another class by IoU >
+/// `iou_threshold`. The rest keep their order.
+std::vector<ClassDetection> suppress_across_classes(const std::vector<ClassDetection> & detections,
+  double iou_threshold);
+
 /// Merges one class's detections from several sub-models (scores already comparable, e.g. each
 /// sub-model's calibrated log-odds): one greedy NMS (IoU > nms_iou suppressed) over all of them,
 /// best first, at most max_detections.
@@ -117,10 +126,18 @@ struct ModelTrainingParams
   /// Scene i is in fold i mod folds; each fold's candidates come from patch_2d sub-models trained
   /// on the other folds (mining on max_mining_scenes * (folds - 1) / folds scenes).
   int cross_fit_folds = 2;
-  /// combined's logistic model also takes each candidate window's patch_3d score (the best
-  /// calibrated log-odds of the patch_3d sub-models on the window); false = patch_2d score and
-  /// 3-D features only.
+  /// Where combined's candidate windows come from: "patch_3d" (its detections, each rescored from
+  /// [patch_3d score, 3-D features]) or "patch_2d" (its candidates, rescored from the patch_2d
+  /// score, optionally the window's patch_3d score, and the 3-D features).
+  std::string combined_candidates = "patch_3d";
+  /// With patch_2d candidates: combined's logistic model also takes each candidate window's
+  /// patch_3d score (the best calibrated log-odds of the patch_3d sub-models on the window);
+  /// false = patch_2d score and 3-D features only.
   bool combined_uses_patch_3d = true;
+  /// features_3d and combined also take the square of each standardised 3-D feature
+  /// (LogisticParams::squared_from), so a band of metric size or height is learnable; false =
+  /// linear in the features.
+  bool squared_3d_features = true;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
   int num_patches = 80;
   int boost_rounds = 80;
@@ -134,7 +151,8 @@ struct ModelTrainingParams
   int max_calibration_scenes = 60;
   int stride = 2;
   double scale_step = 1.19;
-  /// Candidates per image from patch_2d for features_3d / combined (and for calibration).
+  /// Candidates per image from patch_2d for features_3d / combined with patch_2d candidates (and
+  /// for calibration); patch_3d candidates are all of patch_3d's detections.
   int candidates_per_image = 40;
   /// Training windows: labels that are difficult or truncated are not used as positives.
   bool skip_truncated = true;
@@ -197,17 +215,27 @@ public:
   /// Whether every class has a model for `detector` (one of the names above).
   bool has(const std::string & detector) const;
 
-  /// Detections of every class by `detector`, best first within each class. Throws
-  /// std::invalid_argument for an unknown detector name or an input of the wrong type / size.
-  std::vector<ClassDetection> detect(const SceneInput & scene, const std::string & detector) const;
+  /// Detections of every class by `detector`, best first within each class. One object gets one
+  /// class: a detection overlapping a more probable kept detection of another class by IoU >
+  /// `cross_class_iou` is dropped (suppress_across_classes) (mugs and paper cups both look like cylinders; each detector
+  /// fires on the other class, its calibrated probability is lower there); 1 keeps every class's
+  /// detections. Throws std::invalid_argument for an unknown detector name, a cross_class_iou
+  /// outside [0, 1] or an input of the wrong type / size.
+  std::vector<ClassDetection> detect(const SceneInput & scene, const std::string & detector,
+    double cross_class_iou = kCrossClassIou) const;
+  static constexpr double kCrossClassIou = 0.5;
 
   /// The detector names, in the order above.
   static const std::vector<std::string> & detector_names();
 
+  /// Called with a one-line description of each training stage as it starts (e.g. "stapler:
+  /// patch_3d sub-models on 450 scenes"), for progress output.
+  using TrainingProgress = std::function<void(const std::string & stage)>;
+
   /// Trains every detector of every class on `scenes` (image, depth, intrinsics, planes, labels).
   /// Throws std::invalid_argument when a class has no usable label or a scene lacks depth.
   static ModelSet train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params,
-    std::vector<ClassTrainingLog> * log = nullptr);
+    std::vector<ClassTrainingLog> * log = nullptr, const TrainingProgress & progress = {});
 
   /// Writes `dir`/manifest.yaml and one YAML file per (class, detector) (dir is created).
   void save(const std::string & dir) const;
