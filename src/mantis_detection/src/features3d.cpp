@@ -121,7 +121,6 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
     throw std::invalid_argument("LogisticRegression::fit: squared_from " + std::to_string(params.squared_from) +
       " is not below the number of inputs (" + std::to_string(d) + ")");
   }
-  squared_from_ = params.squared_from;
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const int l = labels[static_cast<std::size_t>(i)];
@@ -136,7 +135,9 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
     const double sd = std::sqrt((x.col(j).array() - mean_[j]).square().mean());
     scale_[j] = sd > 1e-12 ? sd : 1.0;
   }
-  // Design matrix [z, z_s^2, 1].
+  // Design matrix [z, z_s^2, 1]. (Every input is checked by now: a throw above leaves the model
+  // as it was.)
+  squared_from_ = params.squared_from;
   const Eigen::Index m = d + (squared_from_ >= 0 ? d - squared_from_ : 0);
   Eigen::MatrixXd a(n, m + 1);
   for (Eigen::Index j = 0; j < d; ++j) {

@@ -137,8 +137,14 @@ TEST(Features3d, SquaredInputsLearnABand)
   } catch (const std::invalid_argument & e) {
     EXPECT_NE(std::string(e.what()).find("squared_from"), std::string::npos) << e.what();
   }
+  // A refused fit leaves the model as it was.
   sq.squared_from = 2;
   EXPECT_THROW(band.fit(x, y, sq), std::invalid_argument);
+  LogisticRegression kept = band;
+  sq.squared_from = -1;
+  EXPECT_THROW(kept.fit(x, std::vector<int>(n, 2), sq), std::invalid_argument);
+  EXPECT_EQ(kept.squared_from(), 1);
+  EXPECT_NEAR(kept.decision(x.row(0).transpose()), band.decision(x.row(0).transpose()), 1e-12);
   EXPECT_THROW(band.decision(Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
