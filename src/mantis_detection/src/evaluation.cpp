@@ -166,12 +166,13 @@ double interpolated_ap_11(const std::vector<PrPoint> & curve)
 
 std::vector<std::size_t> non_maximum_suppression(
   const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold,
-  std::size_t max_kept)
+  std::size_t max_kept, const std::vector<int> & groups)
 {
-  if (boxes.size() != scores.size()) {
+  if (boxes.size() != scores.size() || (!groups.empty() && groups.size() != boxes.size())) {
     throw std::invalid_argument(
-      "non_maximum_suppression: boxes (" + std::to_string(boxes.size()) + ") and scores (" +
-      std::to_string(scores.size()) + ") differ in size");
+      "non_maximum_suppression: boxes (" + std::to_string(boxes.size()) + "), scores (" +
+      std::to_string(scores.size()) + ") and groups (" + std::to_string(groups.size()) +
+      ", or none) differ in size");
   }
   std::vector<std::size_t> order(boxes.size());
   std::iota(order.begin(), order.end(), 0);
@@ -182,7 +183,7 @@ std::vector<std::size_t> non_maximum_suppression(
   for (std::size_t i : order) {
     bool keep = true;
     for (std::size_t k : kept) {
-      if (iou(boxes[i], boxes[k]) > iou_threshold) {
+      if ((groups.empty() || groups[i] != groups[k]) && iou(boxes[i], boxes[k]) > iou_threshold) {
         keep = false;
         break;
       }

@@ -142,20 +142,39 @@ void append_scored(const std::string & cls, const SubModel & sub, bool raw, cons
   }
 }
 
-/// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
-std::vector<ClassDetection> run_patch_model(const std::string & cls, const PatchModel & pm,
-  const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections)
+/// Raw detections of each sub-model on one scene.
+using SceneDetections = std::vector<std::vector<Detection>>;  // [sub-model]
+
+SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const SceneInput & in, bool depth)
+{
+  SceneDetections out;
+  for (const auto & d : dets) {
+    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy));
+  }
+  return out;
+}
+
+/// One scene's detections of each sub-model (`found` parallel to pm.subs), scored by their
+/// sub-model's calibration and merged: the patch model's detections.
+std::vector<ClassDetection> merge_sub_models(const std::string & cls, const PatchModel & pm,
+  const SceneDetections & found, int max_detections)
 {
   std::vector<ClassDetection> all;
   for (std::size_t j = 0; j < pm.subs.size(); ++j) {
-    append_scored(cls, pm.subs[j], pm.raw_scores,
-      detectors[j].detect(s.image, depth ? s.depth : cv::Mat(), s.intrinsics.fx, s.intrinsics.fy), all);
+    append_scored(cls, pm.subs[j], pm.raw_scores, found[j], all);
   }
   if (pm.subs.size() == 1) {  // already NMS'd; calibration keeps the order unless its weight is negative
     std::stable_sort(all.begin(), all.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
     return all;
   }
   return merge_detections(all, pm.nms_iou, max_detections);
+}
+
+/// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
+std::vector<ClassDetection> run_patch_model(const std::string & cls, const PatchModel & pm,
+  const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections)
+{
+  return merge_sub_models(cls, pm, detect_groups(detectors, s, depth), max_detections);
 }
 
 std::vector<PatchDetector> detectors_of(const PatchModel & pm)
@@ -505,31 +524,25 @@ ModelManifest & ModelSet::manifest()
 std::vector<ClassDetection> suppress_across_classes(const std::vector<ClassDetection> & detections,
   double iou_threshold)
 {
-  // Greedy, most probable first: a detection is dropped when it overlaps a kept one of another class.
-  std::vector<std::size_t> order(detections.size());
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    order[i] = i;
-  }
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return detections[a].probability > detections[b].probability;
-    });
-  std::vector<char> keep(detections.size(), 0);
-  std::vector<std::size_t> kept;
-  for (const std::size_t i : order) {
-    const auto & d = detections[i];
-    const bool beaten = std::any_of(kept.begin(), kept.end(), [&](std::size_t j) {
-        return detections[j].class_name != d.class_name && iou(d.box, detections[j].box) > iou_threshold;
-      });
-    if (!beaten) {
-      keep[i] = 1;
-      kept.push_back(i);
+  std::vector<Box> boxes;
+  std::vector<double> probabilities;
+  std::vector<int> classes;
+  std::vector<std::string> names;
+  for (const auto & d : detections) {
+    boxes.push_back(d.box);
+    probabilities.push_back(d.probability);
+    const auto it = std::find(names.begin(), names.end(), d.class_name);
+    classes.push_back(static_cast<int>(it - names.begin()));
+    if (it == names.end()) {
+      names.push_back(d.class_name);
     }
   }
+  auto kept = non_maximum_suppression(boxes, probabilities, iou_threshold,
+    std::numeric_limits<std::size_t>::max(), classes);
+  std::sort(kept.begin(), kept.end());  // back to the input order
   std::vector<ClassDetection> out;
-  for (std::size_t i = 0; i < detections.size(); ++i) {
-    if (keep[i] != 0) {
-      out.push_back(detections[i]);
-    }
+  for (const std::size_t i : kept) {
+    out.push_back(detections[i]);
   }
   return out;
 }
@@ -726,18 +739,6 @@ std::vector<PatchDetector> train_groups(const std::vector<SceneRecord> & scenes,
   return out;
 }
 
-/// Raw detections of each sub-model on one scene.
-using SceneDetections = std::vector<std::vector<Detection>>;  // [sub-model]
-
-SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const SceneInput & in, bool depth)
-{
-  SceneDetections out;
-  for (const auto & d : dets) {
-    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy));
-  }
-  return out;
-}
-
 void fit_logistic(LogisticRegression & lr, const std::vector<Eigen::VectorXd> & rows, const std::vector<int> & y,
   const std::string & cls, const std::string & what, int squared_from = -1)
 {
@@ -892,25 +893,13 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.combined_uses_3d = params.combined_uses_patch_3d && !m.combined_from_3d;
     m.prepare();
 
-    // features_3d / combined: the merged candidates of the calibration scenes (as run_patch_model
-    // merges them at detection time), rescored.
-    auto merged = [&](const PatchModel & pm, const SceneDetections & found, int max_detections) {
-        std::vector<ClassDetection> all;
-        for (std::size_t g = 0; g < pm.subs.size(); ++g) {
-          append_scored(cls, pm.subs[g], false, found[g], all);
-        }
-        if (pm.subs.size() > 1) {
-          all = merge_detections(all, pm.nms_iou, max_detections);
-        } else {
-          std::stable_sort(all.begin(), all.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
-        }
-        return all;
-      };
-    std::vector<int> y2, yc;
+    // features_3d / combined: the merged candidates of the calibration scenes (merged as at
+    // detection time), rescored.
+    std::vector<int> y2, y3;  // labels of the patch_2d / patch_3d candidates
     std::vector<Eigen::VectorXd> f3, fc;
     for (std::size_t j = 0; j < cal.size(); ++j) {
       const SceneInput in = scenes[cal[j]].input();
-      for (const auto & c : merged(m.patch_2d, found2[j], params.candidates_per_image)) {
+      for (const auto & c : merge_sub_models(cls, m.patch_2d, found2[j], params.candidates_per_image)) {
         const auto f = window_features(in, c.box);
         f3.push_back(f);
         y2.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
@@ -918,13 +907,12 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
           fc.push_back(m.combined_uses_3d ?
             combined_row(c.score, window_score_3d(m.patch_3d, scorer3[fold_of[j]], in, c.box), f) :
             combine_features(c.score, f));
-          yc.push_back(y2.back());
         }
       }
       if (m.combined_from_3d) {
-        for (const auto & c : merged(m.patch_3d, found3[j], m.patch_3d.max_detections)) {
+        for (const auto & c : merge_sub_models(cls, m.patch_3d, found3[j], m.patch_3d.max_detections)) {
           fc.push_back(combine_features(c.score, window_features(in, c.box)));
-          yc.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
+          y3.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         }
       }
     }
@@ -932,7 +920,8 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     // by a band (metric size, height above the support), which a linear term cannot express.
     const int scores = m.combined_uses_3d ? 2 : 1;
     fit_logistic(m.features_3d, f3, y2, cls, "features_3d", params.squared_3d_features ? 0 : -1);
-    fit_logistic(m.combined, fc, yc, cls, "combined", params.squared_3d_features ? scores : -1);
+    fit_logistic(m.combined, fc, m.combined_from_3d ? y3 : y2, cls, "combined",
+      params.squared_3d_features ? scores : -1);
     m.has_f3d = m.has_comb = true;
     lg.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     set.impl_->manifest.training_seconds[cls] = lg.seconds;

@@ -109,6 +109,11 @@ TEST(Evaluation, NonMaximumSuppressionGreedy)
   EXPECT_EQ(kept[1], 2u);
   EXPECT_EQ(kept[2], 3u);
   EXPECT_THROW(non_maximum_suppression(b, {0.1}, 0.5), std::invalid_argument);
+  // Groups: 0 and 1 in one group do not suppress each other.
+  const auto grouped = non_maximum_suppression(b, s, 0.5, 10, {7, 7, 8, 9});
+  EXPECT_EQ(grouped, (std::vector<std::size_t>{1, 0, 2, 3}));
+  EXPECT_EQ(non_maximum_suppression(b, s, 0.5, 10, {7, 8, 9, 9}), kept);
+  EXPECT_THROW(non_maximum_suppression(b, s, 0.5, 10, {1}), std::invalid_argument);
 }
 
 TEST(Evaluation, RejectsBadParams)

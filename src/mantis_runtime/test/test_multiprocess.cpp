@@ -58,7 +58,20 @@ class MultiProcess : public ::testing::Test {
     }
     return true;
   }
+  // A publisher on ns_/ping and a subscription on ns_/pong that collects into echoed_, both
+  // matched with the echo peer (nullptr, with a test failure, when discovery does not happen).
+  std::shared_ptr<mantis::Publisher<Image>> echo_publisher(const mantis::QoS& qos,
+                                                           const mantis::PublisherOptions& options = {}) {
+    auto pub = node_->create_publisher<Image>(ns_ + "/ping", qos, options);
+    echo_sub_ = node_->create_subscription<Image>(ns_ + "/pong", 10,
+                                                  [this](std::shared_ptr<const Image> m) { echoed_.push_back(m); });
+    const bool matched = pub->wait_for_matched(1, 10s) && echo_sub_->wait_for_matched(1, 10s);
+    EXPECT_TRUE(matched) << "echo peer not discovered";
+    return matched ? pub : nullptr;
+  }
   std::string ns_;
+  std::vector<std::shared_ptr<const Image>> echoed_;
+  std::shared_ptr<mantis::Subscription<Image>> echo_sub_;
   std::shared_ptr<mantis::Context> ctx_;
   std::shared_ptr<mantis::Node> node_;
   std::unique_ptr<mantis::SingleThreadedExecutor> exec_;
@@ -68,12 +81,9 @@ class MultiProcess : public ::testing::Test {
 
 TEST_F(MultiProcess, FourMegabyteImagesRoundTrip) {
   Peer peer(ns_, "echo");
-  auto pub = node_->create_publisher<Image>(ns_ + "/ping", 10);
-  std::vector<std::shared_ptr<const Image>> back;
-  auto sub = node_->create_subscription<Image>(ns_ + "/pong", 10,
-                                               [&](std::shared_ptr<const Image> m) { back.push_back(m); });
-  ASSERT_TRUE(pub->wait_for_matched(1, 10s));
-  ASSERT_TRUE(sub->wait_for_matched(1, 10s));
+  auto pub = echo_publisher(10);
+  ASSERT_TRUE(pub);
+  const auto& back = echoed_;
   std::vector<Image> sent;
   for (std::uint32_t i = 0; i < 3; ++i) {
     Image img;
@@ -100,12 +110,9 @@ TEST_F(MultiProcess, BatchingPublisherDeliversSmallMessagesInOrder) {
   mantis::PublisherOptions batching;
   batching.batch_writes = true;
   batching.batch_flush_period = 5ms;
-  auto pub = node_->create_publisher<Image>(ns_ + "/ping", mantis::QoS(10).reliable(), batching);
-  std::vector<std::shared_ptr<const Image>> back;
-  auto sub = node_->create_subscription<Image>(ns_ + "/pong", 10,
-                                               [&](std::shared_ptr<const Image> m) { back.push_back(m); });
-  ASSERT_TRUE(pub->wait_for_matched(1, 10s));
-  ASSERT_TRUE(sub->wait_for_matched(1, 10s));
+  auto pub = echo_publisher(mantis::QoS(10).reliable(), batching);
+  ASSERT_TRUE(pub);
+  const auto& back = echoed_;
   std::vector<Image> sent;
   for (std::uint32_t i = 0; i < 8; ++i) {  // fewer than the peer's depth: none may be replaced
     Image img;

@@ -88,10 +88,12 @@ std::map<std::string, ClassEvaluation> evaluate(
 double interpolated_ap_11(const std::vector<PrPoint> & curve);
 
 /// Greedy NMS: keeps the highest-scoring box, drops every remaining box whose IoU with a kept box
-/// exceeds iou_threshold. Returns kept indices in descending score order; stops once `max_kept`
-/// boxes are kept (the rest would all rank below them).
+/// exceeds iou_threshold. Returns kept indices in descending score order (ties: input order);
+/// stops once `max_kept` boxes are kept (the rest would all rank below them). With `groups` (one
+/// per box), only a kept box of another group suppresses (e.g. one class per object, where each
+/// class's detector did its own NMS already).
 std::vector<std::size_t> non_maximum_suppression(
   const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold,
-  std::size_t max_kept = std::numeric_limits<std::size_t>::max());
+  std::size_t max_kept = std::numeric_limits<std::size_t>::max(), const std::vector<int> & groups = {});
 
 }  // namespace mantis::detection

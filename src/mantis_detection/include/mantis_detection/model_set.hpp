@@ -15,9 +15,9 @@
 //   patch_3d     the same with the depth channel and depth-based candidate pruning
 //   features_3d  3-D features of each patch_2d candidate window, logistic regression
 //   combined     patch_3d's detections rescored by logistic regression on their patch_3d log-odds
-//                and 3-D features (ModelTrainingParams::combined_candidates; models trained before
-//                stop 18 take patch_2d candidates: patch_2d log-odds, the window's patch_3d log-odds
-//                and the 3-D features)
+//                and 3-D features (ModelTrainingParams::combined_candidates; older model files and
+//                combined_candidates = "patch_2d" take patch_2d candidates: patch_2d log-odds, the
+//                window's patch_3d log-odds and the 3-D features)
 #pragma once
 
 #include <cstdint>
@@ -217,9 +217,9 @@ public:
 
   /// Detections of every class by `detector`, best first within each class. One object gets one
   /// class: a detection overlapping a more probable kept detection of another class by IoU >
-  /// `cross_class_iou` is dropped (suppress_across_classes) (mugs and paper cups both look like cylinders; each detector
-  /// fires on the other class, its calibrated probability is lower there); 1 keeps every class's
-  /// detections. Throws std::invalid_argument for an unknown detector name, a cross_class_iou
+  /// `cross_class_iou` is dropped (suppress_across_classes; mugs and paper cups both look like
+  /// cylinders, each detector fires on the other class with a lower calibrated probability);
+  /// 1 keeps every class's detections. Throws std::invalid_argument for an unknown detector name, a cross_class_iou
   /// outside [0, 1] or an input of the wrong type / size.
   std::vector<ClassDetection> detect(const SceneInput & scene, const std::string & detector,
     double cross_class_iou = kCrossClassIou) const;
