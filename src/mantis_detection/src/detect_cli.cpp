@@ -223,6 +223,8 @@ struct TrainingKnobs
   int max_mining_scenes = ModelTrainingParams{}.max_mining_scenes;
   int max_calibration_scenes = ModelTrainingParams{}.max_calibration_scenes;
   double share_factor = ModelTrainingParams{}.aspect_clusters.share_factor;
+  double aspect_spread = ModelTrainingParams{}.aspect_clusters.max_spread;
+  double scale_step = ModelTrainingParams{}.scale_step;
   int num_patches = ModelTrainingParams{}.num_patches;
   int boost_rounds = ModelTrainingParams{}.boost_rounds;
   int jitter_copies = ModelTrainingParams{}.jitter_copies;
@@ -248,6 +250,12 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
   app->add_option("--calibration-scenes", k.max_calibration_scenes,
     "the score calibrations and the features_3d / combined fits look at most at this many training scenes "
     "(evenly spaced; 0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--aspect-spread", k.aspect_spread,
+    "a class gets one aspect sub-model per this factor of spread between its boxes' 10th and 90th percentile "
+    "aspects (up to --aspect-clusters)")->capture_default_str()->check(CLI::Range(1.01, 10.0));
+  app->add_option("--scale-step", k.scale_step,
+    "the detectors' image pyramid: scale factor between levels (stored in the models; a larger step is "
+    "faster and localises coarser)")->capture_default_str()->check(CLI::Range(1.01, 2.0));
   app->add_option("--aspect-share", k.share_factor,
     "a box also trains the sub-model of another aspect group within this aspect factor (1 = off)")
     ->capture_default_str()->check(CLI::Range(1.0, 10.0));
@@ -313,6 +321,8 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.max_mining_scenes = k.max_mining_scenes;
   p.max_calibration_scenes = k.max_calibration_scenes;
   p.aspect_clusters.share_factor = k.share_factor;
+  p.aspect_clusters.max_spread = k.aspect_spread;
+  p.scale_step = k.scale_step;
   p.num_patches = k.num_patches;
   p.boost_rounds = k.boost_rounds;
   p.jitter_copies = k.jitter_copies;

@@ -145,11 +145,15 @@ void append_scored(const std::string & cls, const SubModel & sub, bool raw, cons
 /// Raw detections of each sub-model on one scene.
 using SceneDetections = std::vector<std::vector<Detection>>;  // [sub-model]
 
-SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const SceneInput & in, bool depth)
+/// `pyramid`: the scene's pyramid levels, shared by the sub-models (and the caller's other
+/// detectors on the scene).
+SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const SceneInput & in, bool depth,
+  PyramidCache & pyramid)
 {
   SceneDetections out;
   for (const auto & d : dets) {
-    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy));
+    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy, nullptr,
+      &pyramid));
   }
   return out;
 }
@@ -172,9 +176,10 @@ std::vector<ClassDetection> merge_sub_models(const std::string & cls, const Patc
 
 /// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
 std::vector<ClassDetection> run_patch_model(const std::string & cls, const PatchModel & pm,
-  const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections)
+  const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections,
+  PyramidCache & pyramid)
 {
-  return merge_sub_models(cls, pm, detect_groups(detectors, s, depth), max_detections);
+  return merge_sub_models(cls, pm, detect_groups(detectors, s, depth, pyramid), max_detections);
 }
 
 std::vector<PatchDetector> detectors_of(const PatchModel & pm)
@@ -261,11 +266,12 @@ Eigen::VectorXd combined_row(double score_2d, double score_3d, const Eigen::Vect
 }
 
 /// Scores of candidate windows by a 3-D logistic model.
-std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d)
+std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d, PyramidCache & pyramid)
 {
   const bool from_3d = with_2d && m.combined_from_3d;
-  const auto cands = from_3d ? run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections) :
-    run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image);
+  const auto cands = from_3d ?
+    run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections, pyramid) :
+    run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image, pyramid);
   std::vector<ClassDetection> out(cands.size());
   std::vector<std::exception_ptr> failed(cands.size());
   // Candidates are scored independently (features, and for patch_2d candidates the patch_3d score
@@ -566,6 +572,7 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
     cv::cvtColor(scene.image, grey.image, cv::COLOR_BGR2GRAY);
   }
   std::vector<ClassDetection> out;
+  PyramidCache pyramid;  // the levels every class's sub-models share
   for (const auto & m : impl_->classes) {
     std::vector<ClassDetection> d;
     if (detector == "patch_2d" || detector == "patch_3d") {
@@ -574,13 +581,13 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
         throw std::invalid_argument("ModelSet::detect: class '" + m.name + "' has no " + detector + " model");
       }
       d = run_patch_model(m.name, three ? m.patch_3d : m.patch_2d, three ? m.det_3d : m.det_2d, grey, three,
-        (three ? m.patch_3d : m.patch_2d).max_detections);
+        (three ? m.patch_3d : m.patch_2d).max_detections, pyramid);
     } else {
       const bool comb = detector == "combined";
       if (comb ? !m.has_comb : !m.has_f3d) {
         throw std::invalid_argument("ModelSet::detect: class '" + m.name + "' has no " + detector + " model");
       }
-      d = rescore(m, grey, comb);
+      d = rescore(m, grey, comb, pyramid);
     }
     out.insert(out.end(), d.begin(), d.end());
   }
@@ -851,8 +858,9 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         for (std::size_t j = 0; j < cal.size(); ++j) {
           if (folds < 2 || static_cast<int>(cal[j] % static_cast<std::size_t>(folds)) == f) {
             const SceneInput in = scenes[cal[j]].input();
-            found2[j] = detect_groups(fc, in, false);
-            found3[j] = detect_groups(dd3, in, true);
+            PyramidCache pyramid;
+            found2[j] = detect_groups(fc, in, false, pyramid);
+            found3[j] = detect_groups(dd3, in, true, pyramid);
             fold_of[j] = scorer3.size();
           }
         }

@@ -7,6 +7,9 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -100,15 +103,6 @@ cv::Mat to_gray(const cv::Mat & image)
     return g;
   }
   throw std::invalid_argument("PatchDetector: image must be CV_8UC1 or CV_8UC3");
-}
-
-std::vector<double> pyramid_scales(const PatchDetectorParams & p)
-{
-  std::vector<double> s;
-  for (double v = p.max_scale; v >= p.min_scale * (1.0 - 1e-9); v /= p.scale_step) {
-    s.push_back(v);
-  }
-  return s;
 }
 
 /// Crop of `box` scaled so that its width spans the canonical window, with `pad` pixels of
@@ -500,10 +494,83 @@ double max_iou(const Box & b, const std::vector<Box> & objects)
   return m;
 }
 
+}  // namespace
+
+std::vector<double> pyramid_scales(const PatchDetectorParams & p)
+{
+  const double ls = std::log(p.scale_step);
+  const int first = static_cast<int>(std::ceil(-std::log(p.max_scale) / ls - 0.5 - 1e-9));
+  const int last = std::max(first, static_cast<int>(std::floor(-std::log(p.min_scale) / ls + 0.5 + 1e-9)));
+  std::vector<double> s;
+  for (int k = first; k <= last; ++k) {
+    s.push_back(std::pow(p.scale_step, -k));
+  }
+  return s;
+}
+
+/// One pyramid level of the cached image pair: the resized images, and (when a detector first
+/// scores windows there) their channel images and preparations.
+struct PyramidCache::Level
+{
+  std::mutex mutex;
+  bool resized = false;
+  cv::Mat gray;
+  cv::Mat depth;
+  std::unique_ptr<ChannelCache> channels;
+};
+
+struct PyramidCache::Impl
+{
+  std::mutex mutex;
+  const void * image = nullptr;  ///< the pair the cache is bound to (first use)
+  const void * depth = nullptr;
+  cv::Size size;
+  std::map<std::tuple<int, int, bool>, std::unique_ptr<Level>> levels;  ///< (width, height, depth)
+
+  void bind(const cv::Mat & img, const cv::Mat & dep)
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (image == nullptr) {
+      image = img.data;
+      depth = dep.data;
+      size = img.size();
+      return;
+    }
+    if (image != img.data || size != img.size() || (!dep.empty() && depth != nullptr && depth != dep.data)) {
+      throw std::invalid_argument("PatchDetector::detect: the PyramidCache holds the levels of another image; "
+        "use one cache per image");
+    }
+    if (depth == nullptr) {
+      depth = dep.data;
+    }
+  }
+
+  /// The level of `size` (created empty on first use); one thread at a time works on a level.
+  Level & level(cv::Size level_size, bool with_depth)
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto & l = levels[{level_size.width, level_size.height, with_depth}];
+    if (!l) {
+      l = std::make_unique<Level>();
+    }
+    return *l;
+  }
+};
+
+PyramidCache::PyramidCache()
+: impl_(std::make_unique<Impl>())
+{
+}
+
+PyramidCache::~PyramidCache() = default;
+
+namespace
+{
+
 /// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
 /// (boxes in original pixels, scores) and the level's counts.
 void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat & depth, double s, double fx,
-  double fy, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
+  double fy, PyramidCache::Level & level, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
 {
   const PatchDetectorParams & p = det.params();
   const bool pruning = p.use_depth && p.pruning.enabled;
@@ -511,12 +578,20 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
   const cv::Size ls(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s)));
   const double sx = static_cast<double>(ls.width) / gray.cols;
   const double sy = static_cast<double>(ls.height) / gray.rows;
-  cv::Mat lg = detail::pooled();
-  cv::resize(gray, lg, ls, 0.0, 0.0, cv::INTER_LINEAR);
-  cv::Mat ld = detail::pooled();
-  if (p.use_depth) {
-    cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+  // The level is this detector's while it works on it (another detect call on the same cache
+  // waits); the first to come resizes the images and, below, prepares the channels.
+  const std::lock_guard<std::mutex> level_lock(level.mutex);
+  if (!level.resized) {
+    level.gray = detail::pooled();
+    cv::resize(gray, level.gray, ls, 0.0, 0.0, cv::INTER_LINEAR);
+    if (p.use_depth) {
+      level.depth = detail::pooled();
+      cv::resize(depth, level.depth, ls, 0.0, 0.0, cv::INTER_NEAREST);
+    }
+    level.resized = true;
   }
+  const cv::Mat & lg = level.gray;
+  const cv::Mat & ld = level.depth;
   // Candidate pruning first (rows of window positions in parallel, collected in order):
   // response maps are computed only for levels with a candidate, and only over the region the
   // surviving candidates read.
@@ -559,8 +634,10 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
   if (candidates.empty()) {
     return;
   }
-  const ChannelImages ch = compute_channels(lg, ld);
-  const ResponseEngine engine(ch, det.dictionary());
+  if (!level.channels) {
+    level.channels = std::make_unique<ChannelCache>(compute_channels(lg, ld));
+  }
+  const ResponseEngine engine(*level.channels, det.dictionary());
   // Row bands of candidates: each band's response maps cover only the rows its windows read,
   // so the temporary maps stay small and in cache.
   level_scores.assign(candidates.size(), 0.0);
@@ -782,7 +859,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
 }
 
 std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
-  double fx, double fy, DetectionStats * stats) const
+  double fx, double fy, DetectionStats * stats, PyramidCache * cache) const
 {
   check_inputs(image, depth, params_.use_depth);
   const bool pruning = params_.use_depth && params_.pruning.enabled;
@@ -792,6 +869,9 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   if (dict_.entries.empty()) {
     throw std::invalid_argument("PatchDetector::detect: detector is not trained");
   }
+  PyramidCache own;
+  PyramidCache & pyramid = cache != nullptr ? *cache : own;
+  pyramid.impl_->bind(image, params_.use_depth ? depth : cv::Mat());
   const cv::Mat gray = to_gray(image);
   const cv::Size win = params_.window;
   // Pyramid levels down to the first smaller than the window.
@@ -825,9 +905,12 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   // merged in order below: the output does not depend on the thread count.
   cv::parallel_for_(cv::Range(0, static_cast<int>(level_scales.size())), [&](const cv::Range & range) {
       for (int li = range.start; li < range.end; ++li) {
-        detect_level(*this, gray, depth, level_scales[static_cast<std::size_t>(li)], fx, fy,
-          levels[static_cast<std::size_t>(li)].boxes, levels[static_cast<std::size_t>(li)].scores,
-          levels[static_cast<std::size_t>(li)].stats);
+        const double s = level_scales[static_cast<std::size_t>(li)];
+        PyramidCache::Level & level = pyramid.impl_->level(
+          cv::Size(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s))),
+          params_.use_depth);
+        LevelResult & out = levels[static_cast<std::size_t>(li)];
+        detect_level(*this, gray, depth, s, fx, fy, level, out.boxes, out.scores, out.stats);
       }
     }, static_cast<double>(level_scales.size()));
   DetectionStats st;

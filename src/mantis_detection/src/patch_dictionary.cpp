@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -429,9 +430,11 @@ struct ChannelPrep
   double dmin = 0.0;
   double step = 1.0;
   cv::Mat q;
-  std::map<int, cv::Mat> medians;  ///< side -> median-filtered q
+  /// side -> median-filtered q; grown by median() only, under the owner's lock (entries never
+  /// move, so a reference handed out stays valid while others are added).
+  std::map<int, cv::Mat> medians;
 
-  ChannelPrep(const cv::Mat & image, Channel channel, const std::vector<int> & sides)
+  ChannelPrep(const cv::Mat & image, Channel channel)
   : sum(detail::pooled()), sqsum(detail::pooled()), q(detail::pooled())
   {
     img = channel == Channel::kDepth ? fill_missing(image) : image;
@@ -441,19 +444,26 @@ struct ChannelPrep
       cv::minMaxLoc(img, &dmin, &dmax);
       step = std::max((dmax - dmin) / 255.0, 1e-9);
       img.convertTo(q, CV_8U, 1.0 / step, -dmin / step);
-      for (int side : sides) {
-        if (medians.count(side) == 0) {
-          // The same values either way; cv::medianBlur is the faster up to side 5, the level
-          // tracking of median_filter_u8 (about 3x) from side 7 on depth images.
-          if (side <= 5) {
-            medians[side] = detail::pooled();
-            cv::medianBlur(q, medians[side], side);
-          } else {
-            medians[side] = median_filter_u8(q, side);
-          }
-        }
-      }
     }
+  }
+
+  /// The median filter of the quantised depth with a square window of `side` (computed on the
+  /// first call).
+  const cv::Mat & median(int side)
+  {
+    auto it = medians.find(side);
+    if (it != medians.end()) {
+      return it->second;
+    }
+    cv::Mat m = detail::pooled();
+    // The same values either way; cv::medianBlur is the faster up to side 5, the level tracking
+    // of median_filter_u8 (about 3x) from side 7 on depth images.
+    if (side <= 5) {
+      cv::medianBlur(q, m, side);
+    } else {
+      m = median_filter_u8(q, side);
+    }
+    return medians.emplace(side, m).first->second;
   }
 };
 
@@ -470,15 +480,16 @@ struct SizeNorm
 };
 
 /// Fills out.inv_norm (and out.median for depth), already allocated to out.rect's size.
+/// `qmedian`: prep's median filter of the template's side (depth with DepthMedian::kQuantised).
 MANTIS_INLINE_BODY void fill_size_norm_body(const ChannelPrep & prep, Channel channel, cv::Size tsize,
-  double min_depth_std, DepthMedian median, SizeNorm & out)
+  double min_depth_std, DepthMedian median, const cv::Mat * qmedian, SizeNorm & out)
 {
   // Row by row in branch-free loops the compiler vectorises, the square roots by cv::sqrt
   // (correctly rounded like std::sqrt, so the values are those of the scalar formulas).
   const cv::Rect rect = out.rect;
   const bool depth = channel == Channel::kDepth;
   const double n = static_cast<double>(tsize.area());
-  const cv::Mat * qmed = depth && median == DepthMedian::kQuantised ? &prep.medians.at(tsize.width) : nullptr;
+  const cv::Mat * qmed = depth && median == DepthMedian::kQuantised ? qmedian : nullptr;
   const int half = tsize.width / 2;
   const int w = rect.width;
   std::vector<double> wv(static_cast<std::size_t>(w));
@@ -548,7 +559,8 @@ MANTIS_INLINE_BODY void fill_size_norm_body(const ChannelPrep & prep, Channel ch
 }
 
 MANTIS_DISPATCHED(fill_size_norm, (const ChannelPrep & prep, Channel channel, cv::Size tsize,
-  double min_depth_std, DepthMedian median, SizeNorm & out), (prep, channel, tsize, min_depth_std, median, out))
+  double min_depth_std, DepthMedian median, const cv::Mat * qmedian, SizeNorm & out),
+  (prep, channel, tsize, min_depth_std, median, qmedian, out))
 
 /// Per-thread scratch memory that outlives a call (the pool's threads persist), so the large
 /// temporary maps of every entry and level reuse the same pages instead of fresh allocations.
@@ -828,25 +840,71 @@ double * scratch_d(std::size_t slot, std::size_t n)
 
 }  // namespace
 
+struct ChannelCache::Impl
+{
+  ChannelImages channels;
+  std::mutex mutex;
+  std::map<int, std::unique_ptr<ChannelPrep>> preps;  ///< channel -> preparation
+};
+
+ChannelCache::ChannelCache(const ChannelImages & channels)
+: impl_(std::make_unique<Impl>())
+{
+  impl_->channels = channels;
+}
+
+ChannelCache::~ChannelCache() = default;
+
+const ChannelImages & ChannelCache::channels() const
+{
+  return impl_->channels;
+}
+
 struct ResponseEngine::Impl
 {
+  std::unique_ptr<ChannelCache> owned;  ///< when built from channel images alone
   const ChannelImages & channels;
   const PatchDictionary & dict;
-  std::map<int, std::unique_ptr<ChannelPrep>> preps;
+  std::map<int, const ChannelPrep *> preps;        ///< channel -> preparation
+  std::map<int, const cv::Mat *> depth_medians;    ///< template side -> median-filtered depth
 
   Impl(const ChannelImages & c, const PatchDictionary & d)
-  : channels(c), dict(d)
+  : Impl(std::make_unique<ChannelCache>(c), d)
   {
-    // One preparation per channel the dictionary uses (integral images, depth medians per side).
-    std::map<int, std::vector<int>> sides;
+  }
+
+  Impl(ChannelCache & cache, const PatchDictionary & d)
+  : channels(cache.channels()), dict(d)
+  {
+    prepare(cache);
+  }
+
+  Impl(std::unique_ptr<ChannelCache> own, const PatchDictionary & d)
+  : owned(std::move(own)), channels(owned->channels()), dict(d)
+  {
+    prepare(*owned);
+  }
+
+  /// The preparations of every channel the dictionary uses (integral images, depth medians per
+  /// side) from the cache, computing those it lacks; afterwards the engine reads only what it
+  /// holds pointers to, so engines on one cache may run concurrently.
+  void prepare(ChannelCache & cache)
+  {
+    ChannelCache::Impl & c = *cache.impl_;
+    const std::lock_guard<std::mutex> lock(c.mutex);
     for (const auto & e : dict.entries) {
       if (channels.get(e.channel).empty()) {
         throw std::invalid_argument("response_maps: dictionary uses a channel the image lacks (depth)");
       }
-      sides[static_cast<int>(e.channel)].push_back(e.patch.cols);
-    }
-    for (const auto & [ch, sd] : sides) {
-      preps[ch] = std::make_unique<ChannelPrep>(channels.get(static_cast<Channel>(ch)), static_cast<Channel>(ch), sd);
+      const int ch = static_cast<int>(e.channel);
+      auto & prep = c.preps[ch];
+      if (!prep) {
+        prep = std::make_unique<ChannelPrep>(channels.get(e.channel), e.channel);
+      }
+      preps[ch] = prep.get();
+      if (e.channel == Channel::kDepth && depth_medians.count(e.patch.cols) == 0) {
+        depth_medians[e.patch.cols] = &prep->median(e.patch.cols);
+      }
     }
   }
 
@@ -887,8 +945,10 @@ struct ResponseEngine::Impl
     cv::parallel_for_(cv::Range(0, static_cast<int>(keys.size())), [&](const cv::Range & range) {
         for (int i = range.start; i < range.end; ++i) {
           const SizeKey & key = keys[static_cast<std::size_t>(i)];
+          const bool depth = key.channel == static_cast<int>(Channel::kDepth);
           fill_size_norm(*preps.at(key.channel), static_cast<Channel>(key.channel), cv::Size(key.w, key.h),
-            0.003, DepthMedian::kQuantised, norms[static_cast<std::size_t>(i)]);
+            0.003, DepthMedian::kQuantised, depth ? depth_medians.at(key.w) : nullptr,
+            norms[static_cast<std::size_t>(i)]);
         }
       });
     std::map<SizeKey, const SizeNorm *> norm_of;
@@ -937,7 +997,8 @@ cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, d
   if (channel == Channel::kDepth && (templ.cols % 2 == 0 || templ.rows != templ.cols)) {
     throw std::invalid_argument("ncc_map: depth templates must be square with an odd side");
   }
-  const ChannelPrep prep(image, channel, {templ.cols});
+  ChannelPrep prep(image, channel);
+  const cv::Mat * qmedian = channel == Channel::kDepth ? &prep.median(templ.cols) : nullptr;
   const cv::Rect rect(0, 0, image.cols - templ.cols + 1, image.rows - templ.rows + 1);
   SizeNorm norm;
   norm.rect = rect;
@@ -945,7 +1006,7 @@ cv::Mat ncc_map(const cv::Mat & image, const cv::Mat & templ, Channel channel, d
   if (channel == Channel::kDepth) {
     norm.median.create(rect.size(), CV_64F);
   }
-  fill_size_norm(prep, channel, templ.size(), min_depth_std, median, norm);
+  fill_size_norm(prep, channel, templ.size(), min_depth_std, median, qmedian, norm);
   cv::Mat result(rect.size(), CV_32F);
   ncc_rect(prep, norm, templ, channel, rect, result);
   return result;
@@ -1007,6 +1068,11 @@ std::vector<cv::Mat> response_maps(const ChannelImages & channels, const PatchDi
 
 ResponseEngine::ResponseEngine(const ChannelImages & channels, const PatchDictionary & dict)
 : impl_(std::make_unique<Impl>(channels, dict))
+{
+}
+
+ResponseEngine::ResponseEngine(ChannelCache & cache, const PatchDictionary & dict)
+: impl_(std::make_unique<Impl>(cache, dict))
 {
 }
 

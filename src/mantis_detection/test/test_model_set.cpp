@@ -253,7 +253,7 @@ TEST(AspectClusters, TightAspectsKeepOneAndLimitsHold)
 {
   std::vector<double> tight;
   for (int i = 0; i < 40; ++i) {
-    tight.push_back(1.0 + 0.01 * (i % 20));  // p90 / p10 < 1.6
+    tight.push_back(1.0 + 0.01 * (i % 20));  // p90 / p10 < max_spread (1.25)
   }
   AspectClusteringParams p;
   EXPECT_EQ(cluster_aspects(tight, p).centres.size(), 1u);

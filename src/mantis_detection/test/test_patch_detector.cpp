@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -188,7 +191,7 @@ TEST_F(PatchDetectorTest, DetectPrunesExactlyTheWindowsThatFailPassesPruning)
   const auto & p = det3d_->params();
   long long expected_windows = 0;
   long long expected_pruned = 0;
-  for (double sc = p.max_scale; sc >= p.min_scale * (1.0 - 1e-9); sc /= p.scale_step) {
+  for (double sc : pyramid_scales(p)) {
     const cv::Size ls(static_cast<int>(std::lround(depth.cols * sc)), static_cast<int>(std::lround(depth.rows * sc)));
     if (ls.width < p.window.width || ls.height < p.window.height) {
       break;
@@ -234,7 +237,7 @@ TEST_F(PatchDetectorTest, PrefilterDecidesAsPassesPruningForAnySizeRange)
     const PatchDetector det = PatchDetector::with_params(*det3d_, q);
     long long windows = 0;
     long long pruned = 0;
-    for (double sc = q.max_scale; sc >= q.min_scale * (1.0 - 1e-9); sc /= q.scale_step) {
+    for (double sc : pyramid_scales(q)) {
       const cv::Size ls(static_cast<int>(std::lround(s.depth.cols * sc)), static_cast<int>(std::lround(s.depth.rows * sc)));
       if (ls.width < q.window.width || ls.height < q.window.height) {
         break;
@@ -254,6 +257,86 @@ TEST_F(PatchDetectorTest, PrefilterDecidesAsPassesPruningForAnySizeRange)
     EXPECT_EQ(st.windows, windows) << "width " << r.min_w << ".." << r.max_w;
     EXPECT_EQ(st.pruned, pruned) << "width " << r.min_w << ".." << r.max_w;
     EXPECT_GT(pruned, 0);
+  }
+}
+
+TEST(PyramidScales, LevelsLieOnTheStepGridAndCoverTheRange)
+{
+  PatchDetectorParams p;
+  p.max_scale = 1.0;
+  p.min_scale = 0.7;
+  p.scale_step = 1.15;
+  // 1.15^-k within half a step of [0.7, 1]: k = 0 .. 3 (1.15^-3 = 0.658 > 0.7 / sqrt(1.15) = 0.653).
+  std::vector<double> s = pyramid_scales(p);
+  ASSERT_EQ(s.size(), 4u);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    EXPECT_DOUBLE_EQ(s[k], std::pow(1.15, -static_cast<double>(k)));
+  }
+  // A range between grid points: 0.62 .. 0.26 with step 1.26 -> 1.26^-2 (0.630) .. 1.26^-6 (0.250).
+  p.max_scale = 0.62;
+  p.min_scale = 0.26;
+  p.scale_step = 1.26;
+  s = pyramid_scales(p);
+  ASSERT_EQ(s.size(), 5u);
+  EXPECT_DOUBLE_EQ(s.front(), std::pow(1.26, -2.0));
+  EXPECT_DOUBLE_EQ(s.back(), std::pow(1.26, -6.0));
+  // Every scale of the range is within half a step of a level.
+  for (double x = p.min_scale; x <= p.max_scale; x *= 1.01) {
+    double nearest = 1e9;
+    for (double v : s) {
+      nearest = std::min(nearest, std::abs(std::log(x / v)));
+    }
+    EXPECT_LE(nearest, 0.5 * std::log(p.scale_step) + 1e-9) << x;
+  }
+  // A range narrower than a step still gets its nearest level.
+  p.max_scale = 0.5;
+  p.min_scale = 0.5;
+  s = pyramid_scales(p);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_NEAR(std::log(s[0] / 0.5), 0.0, 0.5 * std::log(1.26));
+}
+
+TEST_F(PatchDetectorTest, SharedPyramidGivesTheSameDetectionsAndRefusesAnotherImage)
+{
+  // Two detectors with one step (the second with a narrower scale range, so its levels are a
+  // subset) on one cache: the second reuses the first's levels, preparations and depth medians;
+  // the detections must be those of separate runs.
+  const auto & s = (*test_)[2];
+  PatchDetectorParams q = det3d_->params();
+  q.min_scale = q.max_scale / q.scale_step;
+  const PatchDetector narrow = PatchDetector::with_params(*det3d_, q);
+  const auto alone_a = det3d_->detect(s.image, s.depth, s.fx, s.fy);
+  const auto alone_b = narrow.detect(s.image, s.depth, s.fx, s.fy);
+  const auto alone_2d = det2d_->detect(s.image, s.depth, s.fx, s.fy);
+  ASSERT_FALSE(alone_a.empty());
+  ASSERT_FALSE(alone_b.empty());
+  PyramidCache cache;
+  const auto shared_a = det3d_->detect(s.image, s.depth, s.fx, s.fy, nullptr, &cache);
+  const auto shared_b = narrow.detect(s.image, s.depth, s.fx, s.fy, nullptr, &cache);
+  const auto shared_2d = det2d_->detect(s.image, s.depth, s.fx, s.fy, nullptr, &cache);
+  auto same = [](const std::vector<Detection> & x, const std::vector<Detection> & y) {
+      if (x.size() != y.size()) {
+        return false;
+      }
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        if (x[i].score != y[i].score || x[i].box.x != y[i].box.x || x[i].box.y != y[i].box.y ||
+          x[i].box.w != y[i].box.w || x[i].box.h != y[i].box.h)
+        {
+          return false;
+        }
+      }
+      return true;
+    };
+  EXPECT_TRUE(same(alone_a, shared_a));
+  EXPECT_TRUE(same(alone_b, shared_b));
+  EXPECT_TRUE(same(alone_2d, shared_2d));
+  // The cache belongs to one image.
+  const auto & other = (*test_)[3];
+  try {
+    det3d_->detect(other.image, other.depth, other.fx, other.fy, nullptr, &cache);
+    FAIL() << "a cache of another image was accepted";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("PyramidCache"), std::string::npos) << e.what();
   }
 }
 

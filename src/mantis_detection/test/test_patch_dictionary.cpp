@@ -203,4 +203,12 @@ TEST(PatchDictionary, WindowFeaturesEqualWholeImageMapsForAnyRegion)
     }
   }
   EXPECT_TRUE(window_features(ch, dict, {}).empty());
+  // Engines of two dictionaries on one ChannelCache (the second reuses the first's integral
+  // images and depth medians and adds what it lacks) give what engines of their own give.
+  const PatchDictionary part = select_entries(dict, {3, 1, 4});
+  ChannelCache cache(ch);
+  const ResponseEngine first(cache, part);
+  const ResponseEngine second(cache, dict);
+  EXPECT_EQ(first.window_features(pts), window_features(ch, part, pts));
+  EXPECT_EQ(second.window_features(pts), cols);
 }

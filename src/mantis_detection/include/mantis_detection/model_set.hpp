@@ -72,8 +72,10 @@ struct AspectClusteringParams
 {
   int max_clusters = 3;            ///< 1 = always one group
   /// Groups wanted: ceil(log(p90 / p10) / log(max_spread)) of the aspects' 10th / 90th
-  /// percentiles (so a spread below max_spread keeps one group), at most max_clusters.
-  double max_spread = 1.6;
+  /// percentiles (so a spread below max_spread keeps one group), at most max_clusters. 1.25
+  /// splits mugs (box with or without the handle) and cups (tilt) in two: a window of one fixed
+  /// aspect placed itself on the mug's body and missed the IoU 0.5 of boxes with the handle.
+  double max_spread = 1.25;
   /// Fewer groups while some group would hold fewer boxes than this.
   int min_cluster_size = 12;
   /// Training (ModelSet::train): a box also trains the sub-model of another group whose window
@@ -150,7 +152,10 @@ struct ModelTrainingParams
   int max_mining_scenes = 40;
   int max_calibration_scenes = 60;
   int stride = 2;
-  double scale_step = 1.19;
+  /// Pyramid step of the detectors (pyramid_scales; one step for all, so ModelSet::detect shares
+  /// the levels between sub-models and classes). 1.26 instead of 1.19: a fifth less time per scene
+  /// for about 0.01 max F1 on bench_office_150.
+  double scale_step = 1.26;
   /// Candidates per image from patch_2d for features_3d / combined with patch_2d candidates (and
   /// for calibration); patch_3d candidates are all of patch_3d's detections.
   int candidates_per_image = 40;

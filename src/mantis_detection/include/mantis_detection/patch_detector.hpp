@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,32 @@ struct DetectionStats
   long long scored = 0;
 };
 
+/// Pyramid levels of a detector: scale_step^-k for the integers k whose level lies within half a
+/// step of [min_scale, max_scale] (largest first, at least one). Levels on one grid let detectors
+/// with the same scale_step share them (PyramidCache).
+std::vector<double> pyramid_scales(const PatchDetectorParams & params);
+
+/// The pyramid levels of one image pair and their channel preparations (resized images, channel
+/// images, integral images, depth medians), shared by every PatchDetector::detect call given it:
+/// detectors with the same scale_step (the aspect sub-models and classes of a ModelSet) compute a
+/// level's preparations once. For one image (and depth) only: detect throws
+/// std::invalid_argument for another. Thread-safe; the images must outlive the cache.
+class PyramidCache
+{
+public:
+  PyramidCache();
+  ~PyramidCache();
+  PyramidCache(const PyramidCache &) = delete;
+  PyramidCache & operator=(const PyramidCache &) = delete;
+
+  struct Level;
+  struct Impl;
+
+private:
+  friend class PatchDetector;
+  std::unique_ptr<Impl> impl_;
+};
+
 class PatchDetector
 {
 public:
@@ -115,9 +142,10 @@ public:
     const PatchDetectorParams & params, TrainingReport * report = nullptr);
 
   /// Detections (class = params.class_name, image_id = 0) in original image pixels, best first.
-  /// `depth` may be empty only for the vision-only variant.
+  /// `depth` may be empty only for the vision-only variant. `cache` (optional): levels shared
+  /// with other detectors on the same image (the detections are the same with or without).
   std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, double fx, double fy,
-    DetectionStats * stats = nullptr) const;
+    DetectionStats * stats = nullptr, PyramidCache * cache = nullptr) const;
 
   /// Boosted score of the window `box` (original pixels), computed on a crop as in training.
   /// A colour image is converted to grey whole on every call: scoring many windows of one image,

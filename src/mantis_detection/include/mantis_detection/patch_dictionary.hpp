@@ -118,6 +118,27 @@ std::vector<cv::Mat> response_maps(const ChannelImages & channels, const PatchDi
 std::vector<float> window_features(const ChannelImages & channels, const PatchDictionary & dict,
   const std::vector<cv::Point> & windows);
 
+/// What the responses of every dictionary on one set of channel images share: the integral
+/// images and the depth medians per template side, computed when a ResponseEngine first needs
+/// them. One per image (pyramid level), handed to the engines of every dictionary scored there,
+/// computes them once for all (the aspect sub-models and classes of a ModelSet). Thread-safe;
+/// keeps a (shallow) copy of the images.
+class ChannelCache
+{
+public:
+  explicit ChannelCache(const ChannelImages & channels);
+  ~ChannelCache();
+  ChannelCache(const ChannelCache &) = delete;
+  ChannelCache & operator=(const ChannelCache &) = delete;
+  const ChannelImages & channels() const;
+
+  struct Impl;
+
+private:
+  friend class ResponseEngine;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// What window_features shares between calls on one image (integral images, depth medians): build
 /// it once per pyramid level and ask for the features of its windows in chunks (row bands keep
 /// the temporary maps small). Holds references to `channels` and `dict`.
@@ -125,6 +146,9 @@ class ResponseEngine
 {
 public:
   ResponseEngine(const ChannelImages & channels, const PatchDictionary & dict);
+  /// On the images of `cache`, taking the preparations from it (and adding those it lacks). The
+  /// cache must outlive the engine.
+  ResponseEngine(ChannelCache & cache, const PatchDictionary & dict);
   ~ResponseEngine();
   ResponseEngine(const ResponseEngine &) = delete;
   ResponseEngine & operator=(const ResponseEngine &) = delete;
