@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -24,6 +23,8 @@
 #include "mantis_detection/model_set.hpp"
 #include "mantis_detection/scene_dataset.hpp"
 #include "mantis_detection/sim_dataset.hpp"
+
+#include "file_io.hpp"
 
 namespace
 {
@@ -492,11 +493,7 @@ int run_eval_dataset(const EvalOptions & o)
     std::filesystem::create_directories(o.save_detections);
     for (const auto & [det, d] : dets) {
       const std::string path = (std::filesystem::path(o.save_detections) / ("detections_" + det + ".json")).string();
-      std::ofstream f(path);
-      f << detections_to_json(d) << "\n";
-      if (!f) {
-        throw std::runtime_error("cannot write '" + path + "'");
-      }
+      write_text(path, detections_to_json(d) + "\n");
       std::fprintf(stderr, "wrote %s (%zu detections)\n", path.c_str(), d.size());
     }
   }

@@ -100,6 +100,17 @@ Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
   return f;
 }
 
+namespace
+{
+
+/// Weights of a logistic model on `inputs` inputs: one per input, one per squared input.
+Eigen::Index weight_count(Eigen::Index inputs, int squared_from)
+{
+  return inputs + (squared_from >= 0 ? inputs - squared_from : 0);
+}
+
+}  // namespace
+
 void validate(const LogisticParams & params)
 {
   if (!(params.l2 >= 0.0) || params.max_iterations < 1 || !(params.tolerance > 0.0) || params.squared_from < -1) {
@@ -138,7 +149,7 @@ void LogisticRegression::fit(const Eigen::MatrixXd & x, const std::vector<int> &
   // Design matrix [z, z_s^2, 1]. (Every input is checked by now: a throw above leaves the model
   // as it was.)
   squared_from_ = params.squared_from;
-  const Eigen::Index m = d + (squared_from_ >= 0 ? d - squared_from_ : 0);
+  const Eigen::Index m = weight_count(d, squared_from_);
   Eigen::MatrixXd a(n, m + 1);
   for (Eigen::Index j = 0; j < d; ++j) {
     a.col(j) = (x.col(j).array() - mean_[j]) / scale_[j];
@@ -256,7 +267,7 @@ LogisticRegression LogisticRegression::from_yaml(const std::string & text)
         std::to_string(m.mean_.size()) + " inputs");
     }
   }
-  const Eigen::Index want = m.mean_.size() + (m.squared_from_ >= 0 ? m.mean_.size() - m.squared_from_ : 0);
+  const Eigen::Index want = weight_count(m.mean_.size(), m.squared_from_);
   if (m.scale_.size() != m.mean_.size() || m.w_.size() != want || m.mean_.size() == 0) {
     throw std::invalid_argument("logistic model: 'mean' and 'scale' must have the same non-zero length, and "
       "'weights' one per input plus one per squared input (" + std::to_string(want) + ")");

@@ -16,6 +16,8 @@
 #include "mantis_detection/patch_detector.hpp"
 #include "mantis_detection/scene_dataset.hpp"
 
+#include "file_io.hpp"
+
 namespace mantis::detection
 {
 
@@ -284,7 +286,7 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
         double v = 0.0;
         if (!with_2d) {
           v = m.features_3d.decision(f);
-        } else if (m.combined_uses_3d && !from_3d) {
+        } else if (m.combined_uses_3d) {  // never with patch_3d candidates (train and load ensure it)
           v = m.combined.decision(combined_row(c.score, window_score_3d(m.patch_3d, m.det_3d, s, c.box), f));
         } else {
           v = m.combined.decision(combine_features(c.score, f));
@@ -313,15 +315,6 @@ std::string read_text(const std::string & path)
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
-}
-
-void write_text(const std::string & path, const std::string & text)
-{
-  std::ofstream f(path);
-  f << text;
-  if (!f) {
-    throw std::runtime_error("cannot write '" + path + "'");
-  }
 }
 
 bool matches_any(const Box & b, const std::vector<Box> & gt)

@@ -513,8 +513,7 @@ std::vector<double> pyramid_scales(const PatchDetectorParams & p)
 struct PyramidCache::Level
 {
   std::mutex mutex;
-  bool resized = false;
-  cv::Mat gray;
+  cv::Mat gray;   ///< empty until the first detector resizes the level
   cv::Mat depth;
   std::unique_ptr<ChannelCache> channels;
 };
@@ -581,14 +580,13 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
   // The level is this detector's while it works on it (another detect call on the same cache
   // waits); the first to come resizes the images and, below, prepares the channels.
   const std::lock_guard<std::mutex> level_lock(level.mutex);
-  if (!level.resized) {
+  if (level.gray.empty()) {
     level.gray = detail::pooled();
     cv::resize(gray, level.gray, ls, 0.0, 0.0, cv::INTER_LINEAR);
     if (p.use_depth) {
       level.depth = detail::pooled();
       cv::resize(depth, level.depth, ls, 0.0, 0.0, cv::INTER_NEAREST);
     }
-    level.resized = true;
   }
   const cv::Mat & lg = level.gray;
   const cv::Mat & ld = level.depth;

@@ -869,20 +869,15 @@ struct ResponseEngine::Impl
   std::map<int, const cv::Mat *> depth_medians;    ///< template side -> median-filtered depth
 
   Impl(const ChannelImages & c, const PatchDictionary & d)
-  : Impl(std::make_unique<ChannelCache>(c), d)
+  : owned(std::make_unique<ChannelCache>(c)), channels(owned->channels()), dict(d)
   {
+    prepare(*owned);
   }
 
   Impl(ChannelCache & cache, const PatchDictionary & d)
   : channels(cache.channels()), dict(d)
   {
     prepare(cache);
-  }
-
-  Impl(std::unique_ptr<ChannelCache> own, const PatchDictionary & d)
-  : owned(std::move(own)), channels(owned->channels()), dict(d)
-  {
-    prepare(*owned);
   }
 
   /// The preparations of every channel the dictionary uses (integral images, depth medians per

@@ -6,7 +6,6 @@
 #include <map>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "file_io.hpp"
 #include "json_support.hpp"
 
 namespace mantis::detection
@@ -417,11 +417,7 @@ void save_scene_dataset_json(const std::string & folder, const SceneDatasetInfo 
   o << "\n]\n}\n";
   const std::string path = (fs::path(folder) / "dataset.json").string();
   fs::create_directories(folder);
-  std::ofstream f(path);
-  f << o.str();
-  if (!f) {
-    throw std::runtime_error("cannot write '" + path + "'");
-  }
+  write_text(path, o.str());
 }
 
 std::vector<GroundTruth> ground_truth_of(const std::vector<SceneRecord> & scenes)

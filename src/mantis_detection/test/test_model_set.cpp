@@ -78,6 +78,21 @@ protected:
   static ModelSet * models_;
 };
 
+/// Writes `content` as `file` of the model directory `dir`, then expects ModelSet::load to refuse
+/// the directory with an error naming `field` and the file (`why`: the failure message otherwise).
+void expect_load_refused(const fs::path & dir, const std::string & file, const YAML::Node & content,
+  const std::string & field, const std::string & why)
+{
+  std::ofstream((dir / file).string()) << YAML::Dump(content) << "\n";
+  try {
+    ModelSet::load(dir.string());
+    ADD_FAILURE() << why;
+  } catch (const ModelFileError & e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+  }
+}
+
 std::vector<SceneRecord> * ModelSetTest::train_ = nullptr;
 std::vector<SceneRecord> * ModelSetTest::test_ = nullptr;
 ModelSet * ModelSetTest::models_ = nullptr;
@@ -174,14 +189,8 @@ TEST_F(ModelSetTest, CombinedRescoresPatch3dDetections)
   // An unknown candidate source is refused, naming the file and field.
   YAML::Node bad = YAML::Clone(n);
   bad["candidates"]["detector"] = "patch_9";
-  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(bad) << "\n";
-  try {
-    ModelSet::load(dir.string());
-    ADD_FAILURE() << "candidates.detector patch_9 must be refused";
-  } catch (const ModelFileError & e) {
-    EXPECT_NE(std::string(e.what()).find("candidates.detector"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("mug_combined.yaml"), std::string::npos) << e.what();
-  }
+  expect_load_refused(dir, "mug_combined.yaml", bad, "candidates.detector",
+    "candidates.detector patch_9 must be refused");
   ModelTrainingParams p = small_params();
   p.combined_candidates = "patch_4d";
   EXPECT_THROW(ModelSet::train(*train_, p), std::invalid_argument);
@@ -439,12 +448,5 @@ TEST_F(ModelSetTest, FormatOneFilesStillLoad)
   YAML::Node n = YAML::LoadFile((bad / "mug_patch_2d.yaml").string());
   n["sub_models"].push_back(YAML::Clone(n["sub_models"][0]));
   n["score"] = "raw_boosted";
-  std::ofstream((bad / "mug_patch_2d.yaml").string()) << YAML::Dump(n) << "\n";
-  try {
-    ModelSet::load(bad.string());
-    ADD_FAILURE() << "raw scores with two sub-models must be refused";
-  } catch (const ModelFileError & e) {
-    EXPECT_NE(std::string(e.what()).find("'score'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("mug_patch_2d.yaml"), std::string::npos) << e.what();
-  }
+  expect_load_refused(bad, "mug_patch_2d.yaml", n, "'score'", "raw scores with two sub-models must be refused");
 }
