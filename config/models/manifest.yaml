@@ -17,15 +17,15 @@ models:
     features_3d: stapler_features_3d.yaml
     combined: stapler_combined.yaml
 provenance:
-  command: mantis detect train --dataset /work/data_gen/train_450 --out /work/data_gen/models_s8 --seed 1 --cross-fit-folds 5 --calibration-scenes 225 --figures-definition config/datasets/bench_office_150.yaml --figures-seed 99000 --figures-scenes 4
+  command: mantis detect train --dataset /work/data_gen/train_450 --out /work/data_gen/models_s10 --seed 1 --cross-fit-folds 5 --calibration-scenes 225 --figures-definition config/datasets/bench_office_150.yaml --figures-seed 99000 --figures-scenes 4
   seed: 1
   dataset: /work/data_gen/train_450
   dataset_definition: train_office_450
   training_scenes: 450
   training_seconds:
-    cup: 154.7333112
-    mug: 154.0516705
-    stapler: 259.5305472
+    cup: 154.4774851
+    mug: 156.2636783
+    stapler: 265.4461639
 evaluation:
   scene_set: definition bench_office_150 with seed 99000 and 4 scenes (mantis detect dataset --definition config/datasets/bench_office_150.yaml --seed/--scenes overridden)
   definition_file: config/datasets/bench_office_150.yaml
@@ -34,15 +34,15 @@ evaluation:
   frames: 600
   world_offices: 1
   figures:
-    - {class: cup, detector: patch_2d, ap: 0.8051948052, max_f1: 0.8571428571}
-    - {class: mug, detector: patch_2d, ap: 0.903907496, max_f1: 0.8421052632}
-    - {class: stapler, detector: patch_2d, ap: 0.1515151515, max_f1: 0.3333333333}
-    - {class: cup, detector: patch_3d, ap: 0.75, max_f1: 0.8}
-    - {class: mug, detector: patch_3d, ap: 0.9376623377, max_f1: 0.9}
-    - {class: stapler, detector: patch_3d, ap: 0.09756097561, max_f1: 0.2857142857}
-    - {class: cup, detector: features_3d, ap: 0.6818181818, max_f1: 0.7692307692}
-    - {class: mug, detector: features_3d, ap: 0.6044818893, max_f1: 0.6315789474}
-    - {class: stapler, detector: features_3d, ap: 0.01731601732, max_f1: 0.08333333333}
-    - {class: cup, detector: combined, ap: 0.7792207792, max_f1: 0.8571428571}
-    - {class: mug, detector: combined, ap: 0.9574970484, max_f1: 0.8888888889}
-    - {class: stapler, detector: combined, ap: 0.1300097752, max_f1: 0.3333333333}
+    - {class: cup, detector: patch_2d, ap: 0.7687165775, max_f1: 0.8}
+    - {class: mug, detector: patch_2d, ap: 0.9372950282, max_f1: 0.8571428571}
+    - {class: stapler, detector: patch_2d, ap: 0.02797202797, max_f1: 0.125}
+    - {class: cup, detector: patch_3d, ap: 1, max_f1: 1}
+    - {class: mug, detector: patch_3d, ap: 1, max_f1: 1}
+    - {class: stapler, detector: patch_3d, ap: 0.03305785124, max_f1: 0.1428571429}
+    - {class: cup, detector: features_3d, ap: 0.6337662338, max_f1: 0.6315789474}
+    - {class: mug, detector: features_3d, ap: 0.3593323343, max_f1: 0.5}
+    - {class: stapler, detector: features_3d, ap: 0.03305785124, max_f1: 0.1428571429}
+    - {class: cup, detector: combined, ap: 1, max_f1: 1}
+    - {class: mug, detector: combined, ap: 0.9848484848, max_f1: 0.9473684211}
+    - {class: stapler, detector: combined, ap: 0.03636363636, max_f1: 0.1538461538}

@@ -229,6 +229,9 @@ struct TrainingKnobs
   int num_patches = ModelTrainingParams{}.num_patches;
   int boost_rounds = ModelTrainingParams{}.boost_rounds;
   int jitter_copies = ModelTrainingParams{}.jitter_copies;
+  double border_overhang = ModelTrainingParams{}.border_overhang;
+  double negative_max_iou = ModelTrainingParams{}.negative_max_iou;
+  int truncation_copies = ModelTrainingParams{}.truncation_copies;
   int hard_negative_rounds = ModelTrainingParams{}.hard_negative_rounds;
   int hard_negatives_per_image = ModelTrainingParams{}.hard_negatives_per_image;
   bool include_truncated = !ModelTrainingParams{}.skip_truncated;
@@ -266,6 +269,16 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
     ->check(CLI::PositiveNumber);
   app->add_option("--jitter-copies", k.jitter_copies, "extra jittered positives per box")->capture_default_str()
     ->check(CLI::NonNegativeNumber);
+  app->add_option("--border-overhang", k.border_overhang,
+    "windows also hang over the image's left and right borders by up to this fraction of their width, so objects "
+    "the image cuts off are found (0 = windows inside the image only)")->capture_default_str()
+    ->check(CLI::Range(0.0, 0.5));
+  app->add_option("--negative-max-iou", k.negative_max_iou,
+    "random and hard negatives overlap no box of the class by more than this IoU (above 0.3, windows on part of "
+    "an object or with too much context become negatives)")->capture_default_str()->check(CLI::Range(0.0, 0.499));
+  app->add_option("--truncation-copies", k.truncation_copies,
+    "extra positives per box cut by a virtual image border at a random side (for --border-overhang)")
+    ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--hard-negative-rounds", k.hard_negative_rounds, "hard-negative mining rounds")
     ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--hard-negatives-per-image", k.hard_negatives_per_image, "hard negatives per mined scene")
@@ -327,6 +340,9 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.num_patches = k.num_patches;
   p.boost_rounds = k.boost_rounds;
   p.jitter_copies = k.jitter_copies;
+  p.border_overhang = k.border_overhang;
+  p.negative_max_iou = k.negative_max_iou;
+  p.truncation_copies = k.border_overhang > 0.0 ? k.truncation_copies : 0;
   p.hard_negative_rounds = k.hard_negative_rounds;
   p.hard_negatives_per_image = k.hard_negatives_per_image;
   p.skip_truncated = !k.include_truncated;

@@ -459,6 +459,14 @@ void ModelTrainingParams::validate() const
   if (!(scale_step > 1.0)) {
     fail("scale_step must be > 1");
   }
+  if (!(negative_max_iou >= 0.0 && negative_max_iou < 0.5)) {
+    fail("negative_max_iou must be in [0, 0.5)");
+  }
+  if (!(border_overhang >= 0.0 && border_overhang <= 0.5) || truncation_copies < 0 ||
+    (truncation_copies > 0 && !(border_overhang > 0.0)))
+  {
+    fail("border_overhang must be in [0, 0.5], truncation_copies >= 0 (and > 0 only with border_overhang > 0)");
+  }
   if (combined_candidates != "patch_2d" && combined_candidates != "patch_3d") {
     fail("combined_candidates must be patch_2d or patch_3d, not '" + combined_candidates + "'");
   }
@@ -681,6 +689,9 @@ PatchDetectorParams group_params(const ClassLabels & lab, std::size_t g, const s
   p.dictionary.num_patches = params.num_patches;
   p.boost.rounds = params.boost_rounds;
   p.jitter_copies = params.jitter_copies;
+  p.border_overhang = params.border_overhang;
+  p.negative_max_iou = params.negative_max_iou;
+  p.truncation_copies = params.truncation_copies;
   p.negatives_per_image = params.negatives_per_image;
   p.hard_negative_rounds = params.hard_negative_rounds;
   p.hard_negatives_per_image = params.hard_negatives_per_image;
@@ -722,7 +733,13 @@ std::vector<PatchDetector> train_groups(const std::vector<SceneRecord> & scenes,
       ti.fx = scenes[i].intrinsics.fx;
       ti.fy = scenes[i].intrinsics.fy;
       ti.objects = lab.pos[g][i];
-      ti.ignore = lab.all[i];
+      // The class's other labels (another group's, truncated, difficult): no negative overlaps them.
+      for (const Box & b : lab.all[i]) {
+        const auto same = [&b](const Box & o) {return o.x == b.x && o.y == b.y && o.w == b.w && o.h == b.h;};
+        if (std::none_of(ti.objects.begin(), ti.objects.end(), same)) {
+          ti.ignore.push_back(b);
+        }
+      }
       images.push_back(std::move(ti));
     }
     PatchDetectorParams p = group_params(lab, g, cls, params, seed, depth);

@@ -41,6 +41,15 @@ void validate(const PatchDetectorParams & p)
   if (p.stride < 1) {
     fail("stride must be >= 1");
   }
+  if (!(p.negative_max_iou >= 0.0 && p.negative_max_iou < 0.5)) {
+    fail("negative_max_iou must be in [0, 0.5)");
+  }
+  if (!(p.border_overhang >= 0.0 && p.border_overhang <= 0.5)) {
+    fail("border_overhang must be in [0, 0.5]");
+  }
+  if (p.truncation_copies < 0 || (p.truncation_copies > 0 && !(p.border_overhang > 0.0))) {
+    fail("truncation_copies must be >= 0, and needs border_overhang > 0");
+  }
   if (!(p.max_scale > 0.0) || !(p.min_scale > 0.0) || p.min_scale > p.max_scale || !(p.scale_step > 1.0)) {
     fail("scales: need 0 < min_scale <= max_scale and scale_step > 1");
   }
@@ -105,23 +114,49 @@ cv::Mat to_gray(const cv::Mat & image)
   throw std::invalid_argument("PatchDetector: image must be CV_8UC1 or CV_8UC3");
 }
 
+/// A training or scored window as channel images, and the window's top-left in them.
+struct WindowCrop
+{
+  ChannelImages channels;
+  cv::Point window;
+};
+
 /// Crop of `box` scaled so that its width spans the canonical window, with `pad` pixels of
-/// context on every side (the max filter's radius), as channel images.
-ChannelImages crop_channels(const cv::Mat & gray, const cv::Mat & depth, const Box & box,
-  cv::Size window, int pad, bool use_depth)
+/// context on every side (the max filter's radius). The crop's columns left of image column
+/// `left` or right of `right` (original pixels; the image's own borders, or a virtual border for
+/// truncation copies) are cut off, so that -- as for a window hanging over a pyramid level's
+/// border -- the patches there respond 0.
+WindowCrop crop_window(const cv::Mat & gray, const cv::Mat & depth, const Box & box, cv::Size window, int pad,
+  bool use_depth, double left, double right)
 {
   const double s = window.width / box.w;
   const double cy = box.y + box.h / 2.0;
   const cv::Mat m = (cv::Mat_<double>(2, 3) << s, 0.0, pad - box.x * s,
     0.0, s, pad + window.height / 2.0 - cy * s);
   const cv::Size cs(window.width + 2 * pad, window.height + 2 * pad);
+  // Crop column u shows image column box.x + (u - pad) / s.
+  const double w = cs.width;
+  const int c0 = static_cast<int>(std::clamp(std::ceil(pad + (left - box.x) * s - 1e-6), 0.0, w));
+  const int c1 = static_cast<int>(std::clamp(std::floor(pad + (right - box.x) * s + 1e-6), 0.0, w));
+  if (c1 - c0 < 1) {
+    throw std::invalid_argument("PatchDetector: window lies outside the image");
+  }
+  const cv::Rect keep(c0, 0, c1 - c0, cs.height);
   cv::Mat g;
   cv::warpAffine(gray, g, m, cs, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::Mat d;
   if (use_depth) {
     cv::warpAffine(depth, d, m, cs, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    d = d(keep);
   }
-  return compute_channels(g, d);
+  return WindowCrop{compute_channels(g(keep), d), cv::Point(pad - c0, pad)};
+}
+
+/// crop_window within the image's own borders.
+WindowCrop crop_window(const cv::Mat & gray, const cv::Mat & depth, const Box & box, cv::Size window, int pad,
+  bool use_depth)
+{
+  return crop_window(gray, depth, box, window, pad, use_depth, 0.0, gray.cols);
 }
 
 void check_inputs(const cv::Mat & image, const cv::Mat & depth, bool use_depth)
@@ -150,13 +185,12 @@ FeatureMatrix select_columns(const FeatureMatrix & x, const std::vector<int> & k
   return out;
 }
 
-void append_features(FeatureMatrix & x, const ChannelImages & crop, const PatchDictionary & dict)
+void append_features(FeatureMatrix & x, const WindowCrop & crop, const PatchDictionary & dict)
 {
   x.cols = static_cast<int>(dict.entries.size());
   x.data.resize(x.data.size() + dict.entries.size());
-  const auto maps = response_maps(crop, dict);
-  sample_features(maps, dict, {kNeighbourhoodRadius, kNeighbourhoodRadius},
-    x.data.data() + static_cast<std::size_t>(x.rows) * dict.entries.size());
+  const auto maps = response_maps(crop.channels, dict);
+  sample_features(maps, dict, crop.window, x.data.data() + static_cast<std::size_t>(x.rows) * dict.entries.size());
   ++x.rows;
 }
 
@@ -198,13 +232,17 @@ float first_float_where(const Pred & pred)
 /// samples. When the size test holds and the window's valid samples span at most surface_band
 /// (min / max filters), every sample is near the median and the surface test is the valid count.
 /// Only the remaining windows (size test passed, depth range wider than the band) need
-/// passes_pruning itself: the prefilter saves time and never changes a result.
+/// passes_pruning itself: the prefilter saves time and never changes a result. Windows that hang
+/// over the left or right border by up to `overhang` pixels (even) are decided too: the tables
+/// have overhang / 2 columns without samples on either side, and the fractions are of the samples
+/// inside the image, as passes_pruning counts them.
 class PruningPrefilter
 {
 public:
   PruningPrefilter(const cv::Mat & depth, cv::Size window, const DepthPruningParams & q, double scale,
-    double fx, double fy)
-  : q_(q), window_(window), scale_(scale), fx_(fx), fy_(fy), cw_((window.width + 1) / 2), ch_((window.height + 1) / 2)
+    double fx, double fy, int overhang)
+  : q_(q), window_(window), scale_(scale), fx_(fx), fy_(fy), cw_((window.width + 1) / 2), ch_((window.height + 1) / 2),
+    pad_(overhang / 2), image_columns_((depth.cols + 1) / 2)
   {
     // The expressions of passes_pruning.
     const auto width = [&](double m) {return window.width / scale * m / fx;};
@@ -215,7 +253,7 @@ public:
     t_hi_ = std::isnan(above_hi) ? std::numeric_limits<float>::max() :
       std::nextafter(above_hi, 0.0f);
     sizes_possible_ = !std::isnan(t_lo_) && !(above_hi <= t_lo_);
-    const cv::Size gs((depth.cols + 1) / 2, (depth.rows + 1) / 2);
+    const cv::Size gs(image_columns_ + 2 * pad_, (depth.rows + 1) / 2);
     cv::Mat valid = detail::pooled(gs, CV_8U);
     cv::Mat under_lo = detail::pooled(gs, CV_8U);
     cv::Mat upto_hi = detail::pooled(gs, CV_8U);
@@ -235,7 +273,8 @@ public:
       float * b = hi.ptr<float>(j);
       float * smp = samples_.ptr<float>(j);
       for (int i = 0; i < gs.width; ++i) {
-        const float d = row[2 * i];
+        const int c = i - pad_;  // sample column in the image
+        const float d = c >= 0 && c < image_columns_ ? row[2 * c] : std::numeric_limits<float>::quiet_NaN();
         const bool ok = std::isfinite(d) && d > 0.0f;
         smp[i] = ok ? d : std::numeric_limits<float>::quiet_NaN();
         v[i] = ok ? 1 : 0;
@@ -314,17 +353,18 @@ public:
   enum class Verdict { kFails, kPasses, kUndecided };
 
   /// What passes_pruning would say of the window with top-left (x, y) (both even, inside the
-  /// level), where the tables decide it; kUndecided otherwise (passes_pruning must look).
+  /// level or over its side by at most the overhang), where the tables decide it; kUndecided
+  /// otherwise (passes_pruning must look).
   Verdict verdict(int x, int y) const
   {
-    const int i = x / 2;
+    const int i = x / 2 + pad_;
     const int j = y / 2;
     const auto box_sum = [&](const cv::Mat & s) {
         return s.at<int>(j + ch_, i + cw_) - s.at<int>(j, i + cw_) - s.at<int>(j + ch_, i) + s.at<int>(j, i);
       };
     const int n = box_sum(count_);
     const std::size_t valid = static_cast<std::size_t>(n);
-    const int total = cw_ * ch_;
+    const int total = samples_inside(x);
     if (valid < q_.min_valid_fraction * total || valid == 0 || !sizes_possible_) {
       return Verdict::kFails;
     }
@@ -355,16 +395,16 @@ public:
     std::vector<float> v;
   };
 
-  /// passes_pruning for a window the verdict left undecided (top-left (x, y), both even, inside
-  /// the level): its valid-fraction and size tests hold (verdict), the surface test remains --
-  /// at least min_surface_fraction of the samples within surface_band of the median. From the
-  /// window's histogram over depth bins (width surface_band / 8): the median's bin bounds the
+  /// passes_pruning for a window the verdict left undecided (top-left (x, y) as for verdict):
+  /// its valid-fraction and size tests hold (verdict), the surface test remains -- at least
+  /// min_surface_fraction of the samples within surface_band of the median. From the window's
+  /// histogram over depth bins (width surface_band / 8): the median's bin bounds the
   /// median, so bins wholly within the band of every value of that bin count surely, bins wholly
   /// outside surely not; only when the bins between leave the test open are the samples gathered
   /// and the test computed as passes_pruning computes it. The same answer either way.
   bool passes(int x, int y, WindowState & st) const
   {
-    const int i = x / 2;
+    const int i = x / 2 + pad_;
     const int j = y / 2;
     if (st.hist.size() != edges_.size()) {
       st.hist.assign(edges_.size(), 0);
@@ -406,7 +446,7 @@ public:
       st.i = i;
       st.j = j;
     }
-    const int total = cw_ * ch_;
+    const int total = samples_inside(x);
     if (st.n == 0) {
       return false;
     }
@@ -450,15 +490,22 @@ public:
     if (sure >= need) {
       return true;
     }
-    return exact(i, j, st.v);
+    return exact(i, j, total, st.v);
   }
 
 private:
   static constexpr double kMargin = 1e-6;
 
+  /// Samples of the window with top-left column x (even) inside the image: passes_pruning's total.
+  int samples_inside(int x) const
+  {
+    const int c0 = x / 2;
+    return ch_ * (std::min(image_columns_, c0 + cw_) - std::max(0, c0));
+  }
+
   /// passes_pruning's own computation on the window's samples (same samples, same order of
   /// tests, same expressions).
-  bool exact(int i, int j, std::vector<float> & v) const
+  bool exact(int i, int j, int total, std::vector<float> & v) const
   {
     v.clear();
     for (int r = j; r < j + ch_; ++r) {
@@ -469,16 +516,19 @@ private:
         }
       }
     }
-    return surface_and_size_pass(v, cw_ * ch_, q_, window_, scale_, fx_, fy_);
+    return surface_and_size_pass(v, total, q_, window_, scale_, fx_, fy_);
   }
 
   DepthPruningParams q_;
   cv::Size window_;
   double scale_, fx_, fy_;
-  cv::Mat samples_;  ///< depth at the even-even pixels, NaN where passes_pruning finds no valid depth
+  int cw_, ch_;
+  int pad_;            ///< columns without samples on either side (the overhang)
+  int image_columns_;  ///< sample columns inside the image
+  cv::Mat samples_;  ///< depth at the even-even pixels (column i + pad_ = image column 2 i), NaN where
+                     ///< passes_pruning finds no valid depth
   cv::Mat bins_;     ///< CV_16S: depth bin of each sample (-1: none), bin k = [edges_[k], edges_[k + 1])
   std::vector<float> edges_;
-  int cw_, ch_;
   float t_lo_ = 0.0f;
   float t_hi_ = 0.0f;
   bool sizes_possible_ = false;
@@ -593,12 +643,16 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
   // Candidate pruning first (rows of window positions in parallel, collected in order):
   // response maps are computed only for levels with a candidate, and only over the region the
   // surviving candidates read.
-  const int nx = (ls.width - win.width) / p.stride + 1;
+  // Window columns from -overhang to ls.width - win.width + overhang (a multiple of the stride, so
+  // the positions stay on the stride grid).
+  const int overhang = static_cast<int>(p.border_overhang * win.width) / p.stride * p.stride;
+  const int x_first = -overhang;
+  const int nx = (ls.width - win.width + 2 * overhang) / p.stride + 1;
   const int ny = (ls.height - win.height) / p.stride + 1;
   std::vector<std::vector<cv::Point>> row_candidates(static_cast<std::size_t>(ny));
   std::optional<PruningPrefilter> prefilter;
   if (pruning && p.stride % 2 == 0) {
-    prefilter.emplace(ld, win, p.pruning, sx, fx, fy);
+    prefilter.emplace(ld, win, p.pruning, sx, fx, fy, overhang);
   }
   cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range & rows) {
       PruningPrefilter::WindowState window_state;
@@ -606,7 +660,7 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
         const int y = j * p.stride;
         auto & out = row_candidates[static_cast<std::size_t>(j)];
         for (int i = 0; i < nx; ++i) {
-          const int x = i * p.stride;
+          const int x = x_first + i * p.stride;
           const PruningPrefilter::Verdict v = prefilter ? prefilter->verdict(x, y) :
             PruningPrefilter::Verdict::kUndecided;
           if (!pruning || v == PruningPrefilter::Verdict::kPasses ||
@@ -730,34 +784,51 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   det.params_ = params;
   TrainingReport rep;
 
-  // Positive windows (with jitter).
-  std::vector<ChannelImages> pos_crops;
+  // Positive windows (with jitter, and the truncation copies), and the dictionary's windows: the
+  // whole windows of the positives, the image's borders extended by replication.
+  constexpr double kNoBorder = std::numeric_limits<double>::infinity();
+  std::vector<WindowCrop> pos_crops;
+  std::vector<ChannelImages> dict_windows;
+  const cv::Rect inner(pad, pad, win.width, win.height);
   for (std::size_t i = 0; i < images.size(); ++i) {
+    const cv::Mat & g = grays[i];
+    const cv::Mat & d = images[i].depth;
+    const auto add = [&](const Box & b) {
+        pos_crops.push_back(crop_window(g, d, b, win, pad, params.use_depth));
+        const ChannelImages c = crop_window(g, d, b, win, pad, params.use_depth, -kNoBorder, kNoBorder).channels;
+        ChannelImages w;
+        w.intensity = c.intensity(inner).clone();
+        w.gradient = c.gradient(inner).clone();
+        if (!c.depth.empty()) {
+          w.depth = c.depth(inner).clone();
+        }
+        dict_windows.push_back(std::move(w));
+      };
     for (const auto & b : images[i].objects) {
       if (!(b.w > 0.0) || !(b.h > 0.0)) {
         throw std::invalid_argument("PatchDetector::train: empty object box in image " + std::to_string(i));
       }
-      pos_crops.push_back(crop_channels(grays[i], images[i].depth, b, win, pad, params.use_depth));
+      add(b);
       for (int j = 0; j < params.jitter_copies; ++j) {
         const double s = uni(0.95, 1.05);
-        Box jb{b.x + uni(-0.06, 0.06) * b.w, b.y + uni(-0.06, 0.06) * b.h, b.w * s, b.h * s};
-        pos_crops.push_back(crop_channels(grays[i], images[i].depth, jb, win, pad, params.use_depth));
+        add(Box{b.x + uni(-0.06, 0.06) * b.w, b.y + uni(-0.06, 0.06) * b.h, b.w * s, b.h * s});
       }
     }
   }
   if (pos_crops.empty()) {
     throw std::invalid_argument("PatchDetector::train: the training images hold no object boxes");
   }
-  std::vector<ChannelImages> dict_windows;
-  const cv::Rect inner(pad, pad, win.width, win.height);
-  for (const auto & c : pos_crops) {
-    ChannelImages w;
-    w.intensity = c.intensity(inner).clone();
-    w.gradient = c.gradient(inner).clone();
-    if (!c.depth.empty()) {
-      w.depth = c.depth(inner).clone();
+  // Truncation copies: each object's window with a virtual image border through it.
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    for (const auto & b : images[i].objects) {
+      for (int j = 0; j < params.truncation_copies; ++j) {
+        const double cut = uni(params.border_overhang / 4.0, params.border_overhang) * b.w;
+        const bool left = uni(0.0, 1.0) < 0.5;
+        const double cols = grays[i].cols;
+        pos_crops.push_back(crop_window(grays[i], images[i].depth, b, win, pad, params.use_depth,
+          left ? std::max(0.0, b.x + cut) : 0.0, left ? cols : std::min(cols, b.x + b.w - cut)));
+      }
     }
-    dict_windows.push_back(std::move(w));
   }
   det.dict_ = build_dictionary(dict_windows, win, params.dictionary);
   rep.initial_patches = static_cast<int>(det.dict_.entries.size());
@@ -785,7 +856,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         continue;
       }
       const Box b{uni(0.0, w - bw), uni(0.0, h - bh), bw, bh};
-      if (max_iou(b, images[i].objects) > 0.3 || max_iou(b, images[i].ignore) > 0.3) {
+      if (max_iou(b, images[i].objects) > params.negative_max_iou || max_iou(b, images[i].ignore) > 0.3) {
         continue;
       }
       if (pruning && !det.passes_pruning(images[i].depth,
@@ -794,7 +865,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
       {
         continue;
       }
-      append_features(x, crop_channels(grays[i], images[i].depth, b, win, pad, params.use_depth), det.dict_);
+      append_features(x, crop_window(grays[i], images[i].depth, b, win, pad, params.use_depth), det.dict_);
       y.push_back(-1);
       ++added;
     }
@@ -826,16 +897,19 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
       std::min(images.size(), static_cast<std::size_t>(params.max_mining_images)) : images.size();
     for (std::size_t j = 0; j < n_mine; ++j) {
       const std::size_t i = j * images.size() / n_mine;
-      const auto dets = miner.detect(images[i].image, images[i].depth, images[i].fx, images[i].fy);
+      std::vector<Box> windows;
+      const auto dets = miner.detect(images[i].image, images[i].depth, images[i].fx, images[i].fy, nullptr,
+        nullptr, &windows);
       int added = 0;
-      for (const auto & d : dets) {  // best first
+      for (std::size_t k = 0; k < dets.size(); ++k) {  // best first
+        const Detection & d = dets[k];
         if (added >= params.hard_negatives_per_image) {
           break;
         }
-        if (max_iou(d.box, images[i].objects) > 0.3 || max_iou(d.box, images[i].ignore) > 0.3) {
+        if (max_iou(d.box, images[i].objects) > params.negative_max_iou || max_iou(d.box, images[i].ignore) > 0.3) {
           continue;
         }
-        append_features(x, crop_channels(grays[i], images[i].depth, d.box, win, pad, params.use_depth),
+        append_features(x, crop_window(grays[i], images[i].depth, windows[k], win, pad, params.use_depth),
           det.dict_);
         y.push_back(-1);
         ++added;
@@ -858,6 +932,12 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
 
 std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
   double fx, double fy, DetectionStats * stats, PyramidCache * cache) const
+{
+  return detect(image, depth, fx, fy, stats, cache, nullptr);
+}
+
+std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
+  double fx, double fy, DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const
 {
   check_inputs(image, depth, params_.use_depth);
   const bool pruning = params_.use_depth && params_.pruning.enabled;
@@ -923,14 +1003,28 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
     st.pruned += l.stats.pruned;
     st.scored += l.stats.scored;
   }
-  const auto kept = non_maximum_suppression(boxes, scores, params_.nms_iou,
+  // The windows (over the border where they overhang) and their boxes in the image.
+  thread_local std::vector<Box> clipped;
+  clipped.clear();
+  const double width = gray.cols;
+  for (const Box & b : boxes) {
+    const double x0 = std::max(0.0, b.x);
+    clipped.push_back(Box{x0, b.y, std::min(width, b.x + b.w) - x0, b.h});
+  }
+  const auto kept = non_maximum_suppression(clipped, scores, params_.nms_iou,
     static_cast<std::size_t>(params_.max_detections));
   std::vector<Detection> out;
+  if (windows != nullptr) {
+    windows->clear();
+  }
   for (std::size_t k : kept) {
     if (static_cast<int>(out.size()) >= params_.max_detections) {
       break;
     }
-    out.push_back(Detection{0, params_.class_name, boxes[k], scores[k]});
+    out.push_back(Detection{0, params_.class_name, clipped[k], scores[k]});
+    if (windows != nullptr) {
+      windows->push_back(boxes[k]);
+    }
   }
   if (stats != nullptr) {
     *stats = st;
@@ -966,6 +1060,7 @@ std::string PatchDetector::to_yaml() const
   o << YAML::Key << "window" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.window.width << p.window.height << YAML::EndSeq;
   o << YAML::Key << "use_depth" << YAML::Value << p.use_depth;
   o << YAML::Key << "stride" << YAML::Value << p.stride;
+  o << YAML::Key << "border_overhang" << YAML::Value << p.border_overhang;
   o << YAML::Key << "max_scale" << YAML::Value << p.max_scale;
   o << YAML::Key << "min_scale" << YAML::Value << p.min_scale;
   o << YAML::Key << "scale_step" << YAML::Value << p.scale_step;
@@ -1028,6 +1123,8 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
     q.window = cv::Size(w[0].as<int>(), w[1].as<int>());
     q.use_depth = need(p, "use_depth", "params").as<bool>();
     q.stride = need(p, "stride", "params").as<int>();
+    // Optional: files written before windows could overhang the border have none.
+    q.border_overhang = p["border_overhang"] ? p["border_overhang"].as<double>() : 0.0;
     q.max_scale = need(p, "max_scale", "params").as<double>();
     q.min_scale = need(p, "min_scale", "params").as<double>();
     q.scale_step = need(p, "scale_step", "params").as<double>();
@@ -1086,7 +1183,7 @@ double PatchDetector::score_window(const cv::Mat & image, const cv::Mat & depth,
     throw std::invalid_argument("PatchDetector::score_window: empty box");
   }
   FeatureMatrix x;
-  append_features(x, crop_channels(to_gray(image), depth, box, params_.window, kNeighbourhoodRadius,
+  append_features(x, crop_window(to_gray(image), depth, box, params_.window, kNeighbourhoodRadius,
     params_.use_depth), dict_);
   return classifier_.score(x.row(0));
 }

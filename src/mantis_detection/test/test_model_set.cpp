@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <tuple>
 
@@ -151,6 +152,10 @@ TEST_F(ModelSetTest, SaveLoadGivesSameDetections)
   EXPECT_EQ(loaded.manifest().command, "test");
   ASSERT_EQ(loaded.manifest().figures.size(), 1u);
   EXPECT_DOUBLE_EQ(loaded.manifest().figures[0].max_f1, 0.6);
+  // The sub-models keep the training's border overhang (windows over the image's sides).
+  std::ifstream f(dir / "mug_patch_3d.yaml");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("border_overhang: 0.5"), std::string::npos);
   for (const auto & d : ModelSet::detector_names()) {
     const auto a = models_->detect((*test_)[1].input(), d);
     const auto b = loaded.detect((*test_)[1].input(), d);
@@ -449,4 +454,25 @@ TEST_F(ModelSetTest, FormatOneFilesStillLoad)
   n["sub_models"].push_back(YAML::Clone(n["sub_models"][0]));
   n["score"] = "raw_boosted";
   expect_load_refused(bad, "mug_patch_2d.yaml", n, "'score'", "raw scores with two sub-models must be refused");
+}
+
+TEST_F(ModelSetTest, NegativeOverlapReachesTheSubModels)
+{
+  // By default windows overlapping a positive by IoU 0.3 .. 0.45 are negatives too; at 0.3 they
+  // are not: a different detector. (The class's labels are also the boxes no negative may overlap
+  // by more than 0.3 unless they are the sub-model's own positives; a knob that never reached the
+  // sample selection would leave the detections as they are.)
+  ModelTrainingParams p = small_params();
+  ASSERT_EQ(p.negative_max_iou, 0.45);
+  p.negative_max_iou = 0.3;
+  const ModelSet loose = ModelSet::train(*train_, p);
+  const auto a = models_->detect((*test_)[1].input(), "patch_3d");
+  const auto b = loose.detect((*test_)[1].input(), "patch_3d");
+  bool differ = a.size() != b.size();
+  for (std::size_t i = 0; !differ && i < a.size(); ++i) {
+    differ = a[i].score != b[i].score;
+  }
+  EXPECT_TRUE(differ);
+  p.negative_max_iou = 0.5;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
 }

@@ -7,6 +7,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -63,6 +65,33 @@ ClassEvaluation evaluate_on(const PatchDetector & det, const std::vector<Synthet
     }
   }
   return evaluate_class(all, gt, "mug");
+}
+
+/// Windows and pruned windows of `det` on `depth` as passes_pruning decides them, window by window
+/// (the positions detect() visits, over the side borders too with border_overhang).
+std::pair<long long, long long> expected_pruning(const PatchDetector & det, const cv::Mat & depth, double fx,
+  double fy)
+{
+  const auto & p = det.params();
+  const int overhang = static_cast<int>(p.border_overhang * p.window.width) / p.stride * p.stride;
+  long long windows = 0;
+  long long pruned = 0;
+  for (double sc : pyramid_scales(p)) {
+    const cv::Size ls(static_cast<int>(std::lround(depth.cols * sc)), static_cast<int>(std::lround(depth.rows * sc)));
+    if (ls.width < p.window.width || ls.height < p.window.height) {
+      break;
+    }
+    cv::Mat ld;
+    cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
+    const double sx = static_cast<double>(ls.width) / depth.cols;
+    for (int y = 0; y + p.window.height <= ls.height; y += p.stride) {
+      for (int x = -overhang; x + p.window.width <= ls.width + overhang; x += p.stride) {
+        ++windows;
+        pruned += det.passes_pruning(ld, cv::Rect(x, y, p.window.width, p.window.height), sx, fx, fy) ? 0 : 1;
+      }
+    }
+  }
+  return {windows, pruned};
 }
 
 class PatchDetectorTest : public ::testing::Test
@@ -188,31 +217,20 @@ TEST_F(PatchDetectorTest, DetectPrunesExactlyTheWindowsThatFailPassesPruning)
   cv::Mat depth = s.depth.clone();
   depth(cv::Rect(10, 10, 40, 30)).setTo(std::numeric_limits<float>::quiet_NaN());
   depth(cv::Rect(90, 60, 7, 9)).setTo(std::numeric_limits<float>::quiet_NaN());
-  const auto & p = det3d_->params();
-  long long expected_windows = 0;
-  long long expected_pruned = 0;
-  for (double sc : pyramid_scales(p)) {
-    const cv::Size ls(static_cast<int>(std::lround(depth.cols * sc)), static_cast<int>(std::lround(depth.rows * sc)));
-    if (ls.width < p.window.width || ls.height < p.window.height) {
-      break;
-    }
-    cv::Mat ld;
-    cv::resize(depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
-    const double sx = static_cast<double>(ls.width) / depth.cols;
-    for (int y = 0; y + p.window.height <= ls.height; y += p.stride) {
-      for (int x = 0; x + p.window.width <= ls.width; x += p.stride) {
-        ++expected_windows;
-        expected_pruned += det3d_->passes_pruning(ld, cv::Rect(x, y, p.window.width, p.window.height), sx, s.fx,
-          s.fy) ? 0 : 1;
-      }
-    }
+  depth(cv::Rect(0, 70, 5, 30)).setTo(std::numeric_limits<float>::quiet_NaN());
+  // Windows inside the image, and hanging over its sides (the prefilter's tables are padded).
+  for (const double overhang : {0.0, 0.5, 0.3}) {
+    PatchDetectorParams q = det3d_->params();
+    q.border_overhang = overhang;
+    const PatchDetector det = PatchDetector::with_params(*det3d_, q);
+    const auto [windows, pruned] = expected_pruning(det, depth, s.fx, s.fy);
+    DetectionStats st;
+    det.detect(s.image, depth, s.fx, s.fy, &st);
+    EXPECT_EQ(st.windows, windows) << "overhang " << overhang;
+    EXPECT_EQ(st.pruned, pruned) << "overhang " << overhang;
+    EXPECT_GT(pruned, 0);
+    EXPECT_LT(pruned, windows);
   }
-  DetectionStats st;
-  det3d_->detect(s.image, depth, s.fx, s.fy, &st);
-  EXPECT_EQ(st.windows, expected_windows);
-  EXPECT_EQ(st.pruned, expected_pruned);
-  EXPECT_GT(expected_pruned, 0);
-  EXPECT_LT(expected_pruned, expected_windows);
 }
 
 TEST_F(PatchDetectorTest, PrefilterDecidesAsPassesPruningForAnySizeRange)
@@ -234,24 +252,9 @@ TEST_F(PatchDetectorTest, PrefilterDecidesAsPassesPruningForAnySizeRange)
     q.pruning.min_height = r.min_h;
     q.pruning.max_height = r.max_h;
     q.pruning.surface_band = r.band;
+    q.border_overhang = 0.5;
     const PatchDetector det = PatchDetector::with_params(*det3d_, q);
-    long long windows = 0;
-    long long pruned = 0;
-    for (double sc : pyramid_scales(q)) {
-      const cv::Size ls(static_cast<int>(std::lround(s.depth.cols * sc)), static_cast<int>(std::lround(s.depth.rows * sc)));
-      if (ls.width < q.window.width || ls.height < q.window.height) {
-        break;
-      }
-      cv::Mat ld;
-      cv::resize(s.depth, ld, ls, 0.0, 0.0, cv::INTER_NEAREST);
-      const double sx = static_cast<double>(ls.width) / s.depth.cols;
-      for (int y = 0; y + q.window.height <= ls.height; y += q.stride) {
-        for (int x = 0; x + q.window.width <= ls.width; x += q.stride) {
-          ++windows;
-          pruned += det.passes_pruning(ld, cv::Rect(x, y, q.window.width, q.window.height), sx, s.fx, s.fy) ? 0 : 1;
-        }
-      }
-    }
+    const auto [windows, pruned] = expected_pruning(det, s.depth, s.fx, s.fy);
     DetectionStats st;
     det.detect(s.image, s.depth, s.fx, s.fy, &st);
     EXPECT_EQ(st.windows, windows) << "width " << r.min_w << ".." << r.max_w;
@@ -386,4 +389,155 @@ TEST(PatchDetector, RejectsBadInput)
   EXPECT_THROW(PatchDetector::train(t, base_params(true)), std::invalid_argument);
   PatchDetector untrained;
   EXPECT_THROW(untrained.detect(scenes[0].image, scenes[0].depth, 1.0, 1.0), std::invalid_argument);
+}
+
+namespace
+{
+/// Share of `cuts` (image part, the mug's visible box in it) whose mug `det` finds (IoU > 0.5).
+double cut_off_recall(const PatchDetector & det, const std::vector<std::pair<SyntheticScene, Box>> & cuts)
+{
+  int found = 0;
+  for (const auto & [s, visible] : cuts) {
+    for (const auto & d : det.detect(s.image, s.depth, s.fx, s.fy)) {
+      EXPECT_GE(d.box.x, 0.0);
+      EXPECT_LE(d.box.x + d.box.w, s.image.cols + 1e-9);
+      if (iou(d.box, visible) > 0.5) {
+        ++found;
+        break;
+      }
+    }
+  }
+  return static_cast<double>(found) / static_cast<double>(cuts.size());
+}
+}  // namespace
+
+TEST(PatchDetector, WindowsHangOverTheSideBordersAndFindCutOffMugs)
+{
+  auto p = base_params(true);
+  p.border_overhang = 0.5;
+  p.truncation_copies = 2;
+  TrainingReport report;
+  const auto det = PatchDetector::train(to_training(make_scenes(1000, 30)), p, &report);
+  EXPECT_EQ(report.positives, 60 * (1 + 2 + 2));  // 2 mugs x 30 scenes x (box, jitter, truncation copies)
+  auto inside = p;
+  inside.border_overhang = 0.0;
+  inside.truncation_copies = 0;
+  const auto det_inside = PatchDetector::with_params(det, inside);
+
+  // Each test mug cut off by the image's left or right side: 35 % of it outside the image part.
+  std::vector<std::pair<SyntheticScene, Box>> cuts;
+  for (const auto & s : make_scenes(5000, 20)) {
+    for (std::size_t m = 0; m < s.mugs.size(); ++m) {
+      const Box & b = s.mugs[m];
+      const bool left = m % 2 == 0;
+      const int x0 = left ? static_cast<int>(std::lround(b.x + 0.35 * b.w)) : 0;
+      const int x1 = left ? s.image.cols : static_cast<int>(std::lround(b.x + 0.65 * b.w));
+      if (x1 - x0 < s.image.cols / 2) {
+        continue;  // too little image left
+      }
+      SyntheticScene c = s;
+      c.image = s.image.colRange(x0, x1).clone();
+      c.depth = s.depth.colRange(x0, x1).clone();
+      const Box visible{std::max(0.0, b.x - x0), b.y, std::min<double>(x1, b.x + b.w) - std::max<double>(x0, b.x), b.h};
+      cuts.emplace_back(c, visible);
+    }
+  }
+  ASSERT_GE(cuts.size(), 20u);
+  const double with = cut_off_recall(det, cuts);
+  const double without = cut_off_recall(det_inside, cuts);
+  EXPECT_GE(with, 0.7) << "windows over the border find " << with << " of the cut-off mugs";
+  EXPECT_LE(without, with - 0.3) << "windows inside the image only find " << without;
+  std::printf("cut-off mugs found: %.3f with windows over the border, %.3f without (%zu cuts)\n", with, without,
+    cuts.size());
+
+  // The overhanging windows are the extra columns of window positions: 2 x (overhang / stride)
+  // per row and level.
+  const auto & s = cuts.front().first;
+  DetectionStats a;
+  DetectionStats b;
+  det.detect(s.image, s.depth, s.fx, s.fy, &a);
+  det_inside.detect(s.image, s.depth, s.fx, s.fy, &b);
+  const int extra_columns = 2 * (static_cast<int>(0.5 * p.window.width) / p.stride);
+  long long rows = 0;
+  for (double sc : pyramid_scales(p)) {
+    const int w = static_cast<int>(std::lround(s.image.cols * sc));
+    const int h = static_cast<int>(std::lround(s.image.rows * sc));
+    if (w >= p.window.width && h >= p.window.height) {
+      rows += (h - p.window.height) / p.stride + 1;
+    }
+  }
+  EXPECT_EQ(a.windows - b.windows, extra_columns * rows);
+
+  // The overhang is stored in the model file; files without it load as inside-only.
+  EXPECT_EQ(PatchDetector::from_yaml(det.to_yaml()).params().border_overhang, 0.5);
+  std::string old = det.to_yaml();
+  const auto at = old.find("border_overhang");
+  ASSERT_NE(at, std::string::npos);
+  const auto line = old.rfind('\n', at) + 1;
+  old.erase(line, old.find('\n', at) - line + 1);
+  EXPECT_EQ(PatchDetector::from_yaml(old).params().border_overhang, 0.0);
+}
+
+TEST(PatchDetector, RejectsBadOverhang)
+{
+  PatchDetectorParams p;
+  p.border_overhang = 0.6;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+  p.border_overhang = 0.0;
+  p.truncation_copies = 1;
+  try {
+    validate(p);
+    FAIL() << "truncation copies without overhang accepted";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("truncation_copies"), std::string::npos) << e.what();
+  }
+}
+
+namespace
+{
+/// Mean IoU, over the test mugs, of the best-scoring detection that overlaps the mug (IoU > 0.2;
+/// 0 where none does).
+double mean_localisation(const PatchDetector & det, const std::vector<SyntheticScene> & scenes)
+{
+  double sum = 0.0;
+  int n = 0;
+  for (const auto & s : scenes) {
+    const auto dets = det.detect(s.image, s.depth, s.fx, s.fy);  // best first
+    for (const Box & m : s.mugs) {
+      double best = 0.0;
+      for (const auto & d : dets) {
+        if (iou(d.box, m) > 0.2) {
+          best = iou(d.box, m);
+          break;
+        }
+      }
+      sum += best;
+      ++n;
+    }
+  }
+  return sum / n;
+}
+}  // namespace
+
+TEST(PatchDetector, NegativesCloserToTheObjectsLocaliseBetter)
+{
+  const auto train = to_training(make_scenes(1000, 30));
+  const auto test = make_scenes(5000, 20);
+  // Over five training seeds (some draw no negative between IoU 0.3 and 0.45 at all).
+  double loose = 0.0;
+  double tight = 0.0;
+  for (const std::uint64_t seed : {3, 4, 5, 6, 7}) {
+    auto p = base_params(true);
+    p.seed = seed;
+    p.dictionary.seed = seed;
+    loose += mean_localisation(PatchDetector::train(train, p), test) / 5.0;
+    p.negative_max_iou = 0.45;
+    tight += mean_localisation(PatchDetector::train(train, p), test) / 5.0;
+  }
+  std::printf("mean IoU of the best detection on a mug: %.3f with negatives at IoU <= 0.3, %.3f at <= 0.45\n",
+    loose, tight);
+  EXPECT_GT(tight, loose + 0.05);
+  PatchDetectorParams bad;
+  bad.negative_max_iou = 0.5;  // a negative could then be a correct detection
+  EXPECT_THROW(validate(bad), std::invalid_argument);
 }

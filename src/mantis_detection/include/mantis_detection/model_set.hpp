@@ -144,9 +144,20 @@ struct ModelTrainingParams
   int num_patches = 80;
   int boost_rounds = 80;
   int jitter_copies = 2;
+  /// Windows hang over the left and right image borders by up to this fraction of their width
+  /// (PatchDetectorParams::border_overhang; objects cut off by the image's sides), trained with
+  /// truncation_copies extra positives per box cut by a virtual border. 0 = windows inside the
+  /// image only.
+  double border_overhang = 0.5;
+  int truncation_copies = 1;
   int negatives_per_image = 20;
   int hard_negative_rounds = 1;
   int hard_negatives_per_image = 8;
+  /// PatchDetectorParams::negative_max_iou: windows on part of a positive or with too much context
+  /// (IoU 0.3 .. 0.45) are negatives. 0.45 instead of 0.3 (both with border_overhang):
+  /// bench_office_150 AP patch_3d / combined mug +0.004 / +0.015, cup +0.036 / +0.078, stapler
+  /// +0.002 / +0.004.
+  double negative_max_iou = 0.45;
   /// Hard-negative mining and calibration look at most at this many training scenes (evenly
   /// spaced; 0 = all): they run the detectors on whole scenes, the bulk of the training time.
   int max_mining_scenes = 40;

@@ -3,16 +3,18 @@
 // candidate pruning from depth before any patch response is looked at.
 //
 // Training, per class: positive windows are cut from the labelled boxes (scaled to the canonical
-// window, with small seeded jitter), the dictionary is drawn from them, random negatives are drawn
-// from the training images away from the objects, Gentle Boost is trained, unused patches are
+// window, with small seeded jitter; with truncation_copies also cut by a virtual image border),
+// the dictionary is drawn from them, random negatives are drawn from the training images away from
+// the objects (IoU at most negative_max_iou), Gentle Boost is trained, unused patches are
 // trimmed, the detector is run on the training images and its top-scoring false positives are
 // added as negatives, and the classifier is retrained.
 //
 // Detection: an image pyramid (scales from max_scale down to min_scale by scale_step), every
-// window position at `stride`, candidate pruning from depth first (a per-level prefilter decides
-// most windows from integral images of sample counts -- valid, under / above the depths the
-// class's metric size allows -- and min / max filters of depth, exactly as passes_pruning would;
-// the rest go through passes_pruning), then response maps per level restricted to the surviving
+// window position at `stride` (also hanging over the left and right borders by up to
+// border_overhang of the window, boxes clipped to the image), candidate pruning from depth first
+// (a per-level prefilter decides most windows from integral images of sample counts -- valid,
+// under / above the depths the class's metric size allows -- and min / max filters of depth,
+// exactly as passes_pruning would; the rest go through passes_pruning), then response maps per level restricted to the surviving
 // candidates' rows and columns, score = boosted sum (log-odds-like), greedy NMS over all levels.
 // The levels run as parallel tasks (cv::parallel_for_, largest first); the output does not
 // depend on the thread count (same input -> same detections, bit for bit).
@@ -61,10 +63,23 @@ struct PatchDetectorParams
   int negatives_per_image = 30;
   int hard_negative_rounds = 1;
   int hard_negatives_per_image = 10;
+  /// Random and hard negatives overlap no object box by more than this IoU (and no ignored box by
+  /// more than 0.3). Above 0.3, badly placed windows on an object (a part, or too much context)
+  /// become negatives, so the score peaks where the window fits the object.
+  double negative_max_iou = 0.3;
   /// Hard-negative mining runs the detector on at most this many training images (evenly spaced
   /// through the list; 0 = all).
   int max_mining_images = 0;
   int stride = 2;                      ///< pixels at each pyramid level
+  /// Windows also hang over the left and right image borders by up to this fraction of their
+  /// width (rounded down to the stride): objects the image cuts off at its sides are found. Their
+  /// patches outside the image respond 0, and their boxes are reported clipped to the image.
+  /// [0, 0.5]; 0 = windows inside the image only. Trained with truncation_copies > 0.
+  double border_overhang = 0.0;
+  /// Extra positives per object box cut by a virtual image border: a random side, and a random
+  /// fraction in [border_overhang / 4, border_overhang] of the window outside the image (the
+  /// training window's patches there respond 0, as an overhanging window's do at detection).
+  int truncation_copies = 0;
   double max_scale = 1.0;              ///< first pyramid level = image resized by this factor
   double min_scale = 0.7;
   double scale_step = 1.15;
@@ -171,6 +186,11 @@ public:
   bool passes_pruning(const cv::Mat & depth, cv::Rect window, double scale, double fx, double fy) const;
 
 private:
+  /// detect, and (into `windows`, parallel to the detections) each detection's whole window, which
+  /// hangs over the image border where the detection's box was clipped.
+  std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, double fx, double fy,
+    DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const;
+
   PatchDetectorParams params_;
   PatchDictionary dict_;
   BoostedClassifier classifier_;
