@@ -277,7 +277,8 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
     "random and hard negatives overlap no box of the class by more than this IoU (above 0.3, windows on part of "
     "an object or with too much context become negatives)")->capture_default_str()->check(CLI::Range(0.0, 0.499));
   app->add_option("--truncation-copies", k.truncation_copies,
-    "extra positives per box cut by a virtual image border at a random side (for --border-overhang)")
+    "extra positives per box cut by a virtual image border at a random side (for --border-overhang; none with "
+    "--border-overhang 0)")
     ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--hard-negative-rounds", k.hard_negative_rounds, "hard-negative mining rounds")
     ->capture_default_str()->check(CLI::NonNegativeNumber);

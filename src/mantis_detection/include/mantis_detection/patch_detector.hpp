@@ -14,8 +14,9 @@
 // border_overhang of the window, boxes clipped to the image), candidate pruning from depth first
 // (a per-level prefilter decides most windows from integral images of sample counts -- valid,
 // under / above the depths the class's metric size allows -- and min / max filters of depth,
-// exactly as passes_pruning would; the rest go through passes_pruning), then response maps per level restricted to the surviving
-// candidates' rows and columns, score = boosted sum (log-odds-like), greedy NMS over all levels.
+// exactly as passes_pruning would; the rest go through passes_pruning), then response maps per
+// level restricted to the surviving candidates' rows and columns, score = boosted sum
+// (log-odds-like), greedy NMS over all levels.
 // The levels run as parallel tasks (cv::parallel_for_, largest first); the output does not
 // depend on the thread count (same input -> same detections, bit for bit).
 #pragma once
@@ -168,8 +169,8 @@ public:
   double score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const;
 
   /// Copy of a trained detector with new detection-time parameters (stride, pyramid scales, NMS,
-  /// score threshold, max_detections, pruning). Training-time fields (class, window, use_depth)
-  /// must match; throws std::invalid_argument otherwise.
+  /// score threshold, max_detections, pruning, border_overhang). Training-time fields (class,
+  /// window, use_depth) must match; throws std::invalid_argument otherwise.
   static PatchDetector with_params(const PatchDetector & trained, const PatchDetectorParams & params);
 
   /// Model file (YAML): detection parameters, dictionary (channel, offset, template values) and
