@@ -795,7 +795,11 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     const cv::Mat & d = images[i].depth;
     const auto add = [&](const Box & b) {
         pos_crops.push_back(crop_window(g, d, b, win, pad, params.use_depth));
-        const ChannelImages c = crop_window(g, d, b, win, pad, params.use_depth, -kNoBorder, kNoBorder).channels;
+        // Cropped again without the borders only where the image's border cut the crop.
+        const WindowCrop & cut = pos_crops.back();
+        const bool whole = cut.window == inner.tl() && cut.channels.intensity.cols == win.width + 2 * pad;
+        const ChannelImages c = whole ? cut.channels :
+          crop_window(g, d, b, win, pad, params.use_depth, -kNoBorder, kNoBorder).channels;
         ChannelImages w;
         w.intensity = c.intensity(inner).clone();
         w.gradient = c.gradient(inner).clone();
@@ -841,6 +845,11 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   }
   rep.positives = static_cast<int>(pos_crops.size());
 
+  // A negative overlaps no object by more than negative_max_iou, no ignored box by more than 0.3.
+  const auto may_be_negative = [&params](const Box & b, const TrainingImage & image) {
+      return max_iou(b, image.objects) <= params.negative_max_iou && max_iou(b, image.ignore) <= 0.3;
+    };
+
   // Random negatives away from the objects (and, for the 3-D variant, among the candidates that
   // survive pruning: the classifier never sees the others).
   const auto scales = pyramid_scales(params);
@@ -856,7 +865,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         continue;
       }
       const Box b{uni(0.0, w - bw), uni(0.0, h - bh), bw, bh};
-      if (max_iou(b, images[i].objects) > params.negative_max_iou || max_iou(b, images[i].ignore) > 0.3) {
+      if (!may_be_negative(b, images[i])) {
         continue;
       }
       if (pruning && !det.passes_pruning(images[i].depth,
@@ -906,7 +915,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         if (added >= params.hard_negatives_per_image) {
           break;
         }
-        if (max_iou(d.box, images[i].objects) > params.negative_max_iou || max_iou(d.box, images[i].ignore) > 0.3) {
+        if (!may_be_negative(d.box, images[i])) {
           continue;
         }
         append_features(x, crop_window(grays[i], images[i].depth, windows[k], win, pad, params.use_depth),
