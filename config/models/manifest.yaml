@@ -17,15 +17,15 @@ models:
     features_3d: stapler_features_3d.yaml
     combined: stapler_combined.yaml
 provenance:
-  command: mantis detect train --dataset /work/data_gen/train_450 --out /work/data_gen/models_s10 --seed 1 --cross-fit-folds 5 --calibration-scenes 225 --figures-definition config/datasets/bench_office_150.yaml --figures-seed 99000 --figures-scenes 4
+  command: mantis detect train --dataset /work/data_gen/train_450 --out /work/data_gen/m_rb --seed 1 --cross-fit-folds 5 --calibration-scenes 225 --figures-definition config/datasets/bench_office_150.yaml --figures-seed 99000 --figures-scenes 4
   seed: 1
   dataset: /work/data_gen/train_450
   dataset_definition: train_office_450
   training_scenes: 450
   training_seconds:
-    cup: 154.4774851
-    mug: 156.2636783
-    stapler: 265.4461639
+    cup: 158.0225192
+    mug: 161.5206214
+    stapler: 270.579864
 evaluation:
   scene_set: definition bench_office_150 with seed 99000 and 4 scenes (mantis detect dataset --definition config/datasets/bench_office_150.yaml --seed/--scenes overridden)
   definition_file: config/datasets/bench_office_150.yaml
@@ -40,9 +40,9 @@ evaluation:
     - {class: cup, detector: patch_3d, ap: 1, max_f1: 1}
     - {class: mug, detector: patch_3d, ap: 1, max_f1: 1}
     - {class: stapler, detector: patch_3d, ap: 0.03305785124, max_f1: 0.1428571429}
-    - {class: cup, detector: features_3d, ap: 0.6337662338, max_f1: 0.6315789474}
-    - {class: mug, detector: features_3d, ap: 0.3593323343, max_f1: 0.5}
-    - {class: stapler, detector: features_3d, ap: 0.03305785124, max_f1: 0.1428571429}
+    - {class: cup, detector: features_3d, ap: 0.662745098, max_f1: 0.7058823529}
+    - {class: mug, detector: features_3d, ap: 0.614287886, max_f1: 0.5882352941}
+    - {class: stapler, detector: features_3d, ap: 0.07713498623, max_f1: 0.2222222222}
     - {class: cup, detector: combined, ap: 1, max_f1: 1}
-    - {class: mug, detector: combined, ap: 0.9848484848, max_f1: 0.9473684211}
-    - {class: stapler, detector: combined, ap: 0.03636363636, max_f1: 0.1538461538}
+    - {class: mug, detector: combined, ap: 0.9699300699, max_f1: 0.9}
+    - {class: stapler, detector: combined, ap: 0.09090909091, max_f1: 0.2857142857}

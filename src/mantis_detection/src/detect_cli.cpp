@@ -237,6 +237,8 @@ struct TrainingKnobs
   bool include_truncated = !ModelTrainingParams{}.skip_truncated;
   bool combined_uses_3d = ModelTrainingParams{}.combined_uses_patch_3d;
   bool squared_3d = ModelTrainingParams{}.squared_3d_features;
+  bool return_features = ModelTrainingParams{}.return_features;
+  bool return_boxes = ModelTrainingParams{}.refine_boxes_from_returns;
   std::string combined_candidates = ModelTrainingParams{}.combined_candidates;
 };
 
@@ -296,6 +298,12 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
   app->add_flag("!--linear-3d", k.squared_3d,
     "features_3d and combined are linear in the 3-D features (default: each feature also enters squared, so a "
     "band of metric size or height is learnable)");
+  app->add_flag("!--no-return-features", k.return_features,
+    "features_3d and combined do without the return features (default: with them when every training scene has "
+    "its scanner depth: where the laser got no return in and around the window, as on dark objects)");
+  app->add_flag("!--no-return-boxes", k.return_boxes,
+    "combined's boxes are never moved towards the no-return region they lie on (default: for each class whose "
+    "patch_3d detections on the calibration scenes localise better so; with the return features only)");
 }
 
 /// Drops the first `skip` scenes, then keeps at most `max` (0 = all).
@@ -349,6 +357,8 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.skip_truncated = !k.include_truncated;
   p.combined_uses_patch_3d = k.combined_uses_3d;
   p.squared_3d_features = k.squared_3d;
+  p.return_features = k.return_features;
+  p.refine_boxes_from_returns = k.return_boxes;
   p.combined_candidates = k.combined_candidates;
   return p;
 }
@@ -370,7 +380,9 @@ DetectorResults evaluate_models(const ModelSet & models, const std::vector<Scene
 int run_train(const TrainOptions & o, const std::string & cmd)
 {
   const auto t0 = std::chrono::steady_clock::now();
-  SceneDataset ds = load_scene_dataset(o.dataset);
+  LoadOptions lo;
+  lo.scanner_depth = true;  // the return features (ModelTrainingParams::return_features)
+  SceneDataset ds = load_scene_dataset(o.dataset, lo);
   select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s; training...\n", ds.scenes.size(), o.dataset.c_str(),
     seconds_since(t0));
@@ -448,6 +460,7 @@ int run_eval_dataset(const EvalOptions & o)
   const auto t0 = std::chrono::steady_clock::now();
   LoadOptions lo;
   lo.reflectance = o.cascades && o.models.empty();
+  lo.scanner_depth = true;  // models with return features, and the cross-validation's training
   SceneDataset ds = load_scene_dataset(o.dataset, lo);
   select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s\n", ds.scenes.size(), o.dataset.c_str(), seconds_since(t0));

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 namespace mantis::detection
@@ -98,6 +101,120 @@ Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
   f[10] = box.w * med / k.fx;
   f[11] = box.h * med / k.fy;
   return f;
+}
+
+namespace
+{
+
+/// The pixels of (x, y, w, h): from floor(x) to round(x + w) (exclusive), the same in y.
+cv::Rect pixel_rect(double x, double y, double w, double h)
+{
+  const int x0 = static_cast<int>(std::floor(x));
+  const int y0 = static_cast<int>(std::floor(y));
+  return cv::Rect(x0, y0, static_cast<int>(std::lround(x + w)) - x0, static_cast<int>(std::lround(y + h)) - y0);
+}
+
+}  // namespace
+
+const std::array<const char *, kNumReturnFeatures> & return_feature_names()
+{
+  static const std::array<const char *, kNumReturnFeatures> names = {
+    "no_return_window", "no_return_centre", "no_return_left", "no_return_right", "no_return_above",
+    "no_return_below"};
+  return names;
+}
+
+Eigen::VectorXd compute_return_features(const cv::Mat & scanner_depth, const Box & box)
+{
+  if (scanner_depth.type() != CV_32FC1) {
+    throw std::invalid_argument("compute_return_features: scanner depth must be CV_32FC1");
+  }
+  const cv::Rect image(0, 0, scanner_depth.cols, scanner_depth.rows);
+  // Fraction without a return in the part of (x, y, w, h) inside the image; -1 when none is.
+  const auto missing = [&](double x, double y, double w, double h) {
+      const cv::Rect r = pixel_rect(x, y, w, h) & image;
+      if (r.area() <= 0) {
+        return -1.0;
+      }
+      int none = 0;
+      for (int v = r.y; v < r.y + r.height; ++v) {
+        const float * row = scanner_depth.ptr<float>(v);
+        for (int u = r.x; u < r.x + r.width; ++u) {
+          none += !(row[u] > 0.0f);  // NaN compares false
+        }
+      }
+      return static_cast<double>(none) / r.area();
+    };
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(kNumReturnFeatures);
+  const double inside = missing(box.x, box.y, box.w, box.h);
+  if (inside < 0.0) {
+    return f;
+  }
+  const double side = box.w / 2.0;
+  const double band = box.h / 2.0;
+  const double around[] = {
+    missing(box.x + box.w / 4.0, box.y + box.h / 4.0, box.w / 2.0, box.h / 2.0),
+    missing(box.x - side, box.y, side, box.h), missing(box.x + box.w, box.y, side, box.h),
+    missing(box.x, box.y - band, box.w, band), missing(box.x, box.y + box.h, box.w, band)};
+  f[0] = inside;
+  for (int i = 0; i < kNumReturnFeatures - 1; ++i) {
+    f[i + 1] = around[i] < 0.0 ? inside : around[i];
+  }
+  return f;
+}
+
+Box refine_box_from_returns(const cv::Mat & scanner_depth, const Box & box)
+{
+  if (scanner_depth.type() != CV_32FC1) {
+    throw std::invalid_argument("refine_box_from_returns: scanner depth must be CV_32FC1");
+  }
+  constexpr double kGrow = 0.35;
+  constexpr double kMinArea = 0.2;
+  constexpr double kMinIou = 0.3;
+  const cv::Rect image(0, 0, scanner_depth.cols, scanner_depth.rows);
+  const cv::Rect around = pixel_rect(box.x - kGrow * box.w, box.y - kGrow * box.h, (1 + 2 * kGrow) * box.w,
+      (1 + 2 * kGrow) * box.h) & image;
+  const cv::Rect inside = pixel_rect(box.x, box.y, box.w, box.h) & around;
+  if (inside.area() <= 0) {
+    return box;
+  }
+  cv::Mat none(around.size(), CV_8UC1);
+  for (int v = 0; v < around.height; ++v) {
+    const float * row = scanner_depth.ptr<float>(around.y + v) + around.x;
+    auto * o = none.ptr<std::uint8_t>(v);
+    for (int u = 0; u < around.width; ++u) {
+      o[u] = row[u] > 0.0f ? 0 : 1;  // NaN compares false
+    }
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(none, labels, stats, centroids, 4, CV_32S);
+  // The region with the most pixels inside the box.
+  std::vector<int> count(static_cast<std::size_t>(n), 0);
+  const cv::Rect local = inside - around.tl();
+  for (int v = local.y; v < local.y + local.height; ++v) {
+    const int * row = labels.ptr<int>(v);
+    for (int u = local.x; u < local.x + local.width; ++u) {
+      ++count[static_cast<std::size_t>(row[u])];
+    }
+  }
+  int best = -1;  // label 0: the pixels with a return
+  for (int k = 1; k < n; ++k) {
+    const int c = count[static_cast<std::size_t>(k)];
+    if (c > 0 && (best < 0 || c > count[static_cast<std::size_t>(best)])) {
+      best = k;
+    }
+  }
+  if (best < 0 || stats.at<int>(best, cv::CC_STAT_AREA) <= kMinArea * box.w * box.h) {
+    return box;
+  }
+  const Box region{static_cast<double>(around.x + stats.at<int>(best, cv::CC_STAT_LEFT)),
+    static_cast<double>(around.y + stats.at<int>(best, cv::CC_STAT_TOP)),
+    static_cast<double>(stats.at<int>(best, cv::CC_STAT_WIDTH)),
+    static_cast<double>(stats.at<int>(best, cv::CC_STAT_HEIGHT))};
+  if (!(iou(region, box) > kMinIou)) {
+    return box;
+  }
+  return Box{(box.x + region.x) / 2.0, (box.y + region.y) / 2.0, (box.w + region.w) / 2.0, (box.h + region.h) / 2.0};
 }
 
 namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -206,6 +207,11 @@ struct ClassModel
   /// window score,) 3-D features]; the 3-D features also squared when the file says so.
   LogisticRegression combined;
   bool combined_uses_3d = false;       ///< combined's inputs include the window's patch_3d score
+  bool f3d_returns = false;            ///< features_3d's inputs end with the return features
+  bool comb_returns = false;           ///< combined's inputs end with the return features
+  /// combined's boxes are moved towards the no-return region they lie on (refine_box_from_returns;
+  /// only with comb_returns).
+  bool refine_boxes = false;
   /// combined rescores patch_3d's detections ([patch_3d score, 3-D features]) instead of
   /// patch_2d's candidates.
   bool combined_from_3d = false;
@@ -226,7 +232,7 @@ struct ClassModel
   }
 };
 
-void check_scene(const SceneInput & s, bool need_depth)
+void check_scene(const SceneInput & s, bool need_depth, bool need_scanner_depth)
 {
   if (s.image.empty() || (s.image.type() != CV_8UC3 && s.image.type() != CV_8UC1)) {
     throw std::invalid_argument("ModelSet::detect: image must be CV_8UC3 or CV_8UC1");
@@ -234,15 +240,26 @@ void check_scene(const SceneInput & s, bool need_depth)
   if (need_depth && (s.depth.type() != CV_32FC1 || s.depth.size() != s.image.size())) {
     throw std::invalid_argument("ModelSet::detect: depth must be CV_32FC1 of the image's size");
   }
+  if (need_scanner_depth && (s.scanner_depth.type() != CV_32FC1 || s.scanner_depth.size() != s.image.size())) {
+    throw std::invalid_argument("ModelSet::detect: the models take the return features: scanner_depth must be "
+      "CV_32FC1 of the image's size");
+  }
   if (!(s.intrinsics.fx > 0.0) || !(s.intrinsics.fy > 0.0)) {
     throw std::invalid_argument("ModelSet::detect: intrinsics need fx > 0 and fy > 0");
   }
 }
 
-/// 3-D features of a candidate window.
-Eigen::VectorXd window_features(const SceneInput & s, const Box & b)
+/// 3-D features of a candidate window, then (with_returns) its return features.
+Eigen::VectorXd window_features(const SceneInput & s, const Box & b, bool with_returns)
 {
-  return compute_features3d(s.depth, b, s.intrinsics, s.floor, support_plane(s.depth, b, s.intrinsics, s.planes));
+  const Eigen::VectorXd f =
+    compute_features3d(s.depth, b, s.intrinsics, s.floor, support_plane(s.depth, b, s.intrinsics, s.planes));
+  if (!with_returns) {
+    return f;
+  }
+  Eigen::VectorXd out(f.size() + kNumReturnFeatures);
+  out << f, compute_return_features(s.scanner_depth, b);
+  return out;
 }
 
 /// patch_3d score of a window: the best calibrated log-odds of the sub-models (`detectors`
@@ -267,6 +284,20 @@ Eigen::VectorXd combined_row(double score_2d, double score_3d, const Eigen::Vect
   return x;
 }
 
+/// `ds` (one class, one scene) with each box moved towards its no-return region
+/// (refine_box_from_returns), then NMS again (boxes moved onto one object become duplicates).
+std::vector<ClassDetection> refined_boxes(std::vector<ClassDetection> ds, const cv::Mat & scanner_depth,
+  double nms_iou)
+{
+  if (ds.empty()) {
+    return ds;
+  }
+  for (auto & d : ds) {
+    d.box = refine_box_from_returns(scanner_depth, d.box);
+  }
+  return merge_detections(ds, nms_iou, static_cast<int>(ds.size()));
+}
+
 /// Scores of candidate windows by a 3-D logistic model.
 std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d, PyramidCache & pyramid)
 {
@@ -282,7 +313,7 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
     for (int i = range.start; i < range.end; ++i) {
       try {
         const auto & c = cands[static_cast<std::size_t>(i)];
-        const auto f = window_features(s, c.box);
+        const auto f = window_features(s, c.box, with_2d ? m.comb_returns : m.f3d_returns);
         double v = 0.0;
         if (!with_2d) {
           v = m.features_3d.decision(f);
@@ -303,6 +334,9 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
     }
   }
   std::sort(out.begin(), out.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
+  if (with_2d && m.refine_boxes) {
+    return refined_boxes(std::move(out), s.scanner_depth, from_3d ? m.patch_3d.nms_iou : m.patch_2d.nms_iou);
+  }
   return out;
 }
 
@@ -518,6 +552,14 @@ bool ModelSet::has(const std::string & detector) const
   return true;
 }
 
+bool ModelSet::needs_scanner_depth(const std::string & detector) const
+{
+  return std::any_of(impl_->classes.begin(), impl_->classes.end(), [&](const ClassModel & c) {
+      return (detector == "features_3d" && c.has_f3d && c.f3d_returns) ||
+      (detector == "combined" && c.has_comb && c.comb_returns);
+    });
+}
+
 const ModelManifest & ModelSet::manifest() const
 {
   return impl_->manifest;
@@ -565,7 +607,7 @@ std::vector<ClassDetection> ModelSet::detect(const SceneInput & scene, const std
     throw std::invalid_argument("ModelSet::detect: unknown detector '" + detector +
       "' (expected patch_2d, patch_3d, features_3d or combined)");
   }
-  check_scene(scene, detector != "patch_2d");
+  check_scene(scene, detector != "patch_2d", needs_scanner_depth(detector));
   // The patch detectors read the grey image: converted once here, not in every detector call and
   // (combined) for every candidate window the patch_3d score is computed on.
   SceneInput grey = scene;
@@ -827,6 +869,15 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         " lacks a colour image or a CV_32FC1 depth image of its size");
     }
   }
+  // The return features need the scanner's depth of every scene (an imported dataset may have
+  // none).
+  const bool returns = params.return_features &&
+    std::all_of(scenes.begin(), scenes.end(), [](const SceneRecord & s) {
+      return s.scanner_depth.type() == CV_32FC1 && s.scanner_depth.size() == s.image.size();
+    });
+  if (params.return_features && !returns) {
+    stage("every class", "return features off (a scene has no scanner depth of the image's size)");
+  }
   ModelSet set;
   std::uint64_t class_seed = params.seed;
   std::vector<std::size_t> every(scenes.size());
@@ -909,7 +960,38 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.has_2d = m.has_3d = true;
     m.combined_from_3d = params.combined_candidates == "patch_3d";
     m.combined_uses_3d = params.combined_uses_patch_3d && !m.combined_from_3d;
+    m.f3d_returns = m.comb_returns = returns;
     m.prepare();
+    if (returns && params.refine_boxes_from_returns) {
+      // Whether the no-return regions localise this class better: AP of the merged patch_3d
+      // detections of the calibration scenes (out of fold with cross-fitting), boxes as detected
+      // and refined.
+      std::vector<Detection> as_found, refined;
+      std::vector<GroundTruth> gt;
+      for (std::size_t j = 0; j < cal.size(); ++j) {
+        const SceneRecord & sc = scenes[cal[j]];
+        const int id = static_cast<int>(j);
+        for (const auto & l : sc.labels) {
+          if (l.class_name == cls) {
+            gt.push_back(GroundTruth{id, cls, l.box, l.difficult});
+          }
+        }
+        const auto merged = merge_sub_models(cls, m.patch_3d, found3[j], m.patch_3d.max_detections);
+        for (const auto & d : merged) {
+          as_found.push_back(Detection{id, cls, d.box, d.score});
+        }
+        for (const auto & d : refined_boxes(merged, sc.scanner_depth, m.patch_3d.nms_iou)) {
+          refined.push_back(Detection{id, cls, d.box, d.score});
+        }
+      }
+      const double before = evaluate_class(as_found, gt, cls).average_precision;
+      const double after = evaluate_class(refined, gt, cls).average_precision;
+      m.refine_boxes = after > before;
+      char line[160];
+      std::snprintf(line, sizeof line, "combined's boxes from the no-return regions %s (calibration patch_3d AP "
+        "%.3f as detected, %.3f refined)", m.refine_boxes ? "on" : "off", before, after);
+      stage(cls, line);
+    }
 
     // features_3d / combined: the merged candidates of the calibration scenes (merged as at
     // detection time), rescored.
@@ -918,7 +1000,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     for (std::size_t j = 0; j < cal.size(); ++j) {
       const SceneInput in = scenes[cal[j]].input();
       for (const auto & c : merge_sub_models(cls, m.patch_2d, found2[j], params.candidates_per_image)) {
-        const auto f = window_features(in, c.box);
+        const auto f = window_features(in, c.box, returns);
         f3.push_back(f);
         y2.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         if (!m.combined_from_3d) {
@@ -929,7 +1011,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
       }
       if (m.combined_from_3d) {
         for (const auto & c : merge_sub_models(cls, m.patch_3d, found3[j], m.patch_3d.max_detections)) {
-          fc.push_back(combine_features(c.score, window_features(in, c.box)));
+          fc.push_back(combine_features(c.score, window_features(in, c.box, returns)));
           y3.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         }
       }
@@ -1031,11 +1113,17 @@ void ModelSet::save(const std::string & dir) const
         e << YAML::Key << "score" << YAML::Value <<
           ((from_3d ? m.patch_3d : m.patch_2d).raw_scores ? kRawScore : kCalibratedScore);
         e << YAML::EndMap;
-        e << YAML::Key << "features" << YAML::Value << (d != "combined" ? "[3-D features]" :
-          from_3d ? "[patch_3d score, 3-D features]" :
-          m.combined_uses_3d ? "[patch_2d score, patch_3d score, 3-D features]" : "[patch_2d score, 3-D features]");
+        const bool with_returns = d == "combined" ? m.comb_returns : m.f3d_returns;
+        const std::string scores = d != "combined" ? "" : from_3d ? "patch_3d score, " :
+          m.combined_uses_3d ? "patch_2d score, patch_3d score, " : "patch_2d score, ";
+        e << YAML::Key << "features" << YAML::Value <<
+          "[" + scores + "3-D features" + (with_returns ? ", return features]" : "]");
         if (d == "combined") {
           e << YAML::Key << "uses_patch_3d" << YAML::Value << m.combined_uses_3d;
+        }
+        e << YAML::Key << "return_features" << YAML::Value << with_returns;
+        if (d == "combined") {
+          e << YAML::Key << "boxes_from_returns" << YAML::Value << m.refine_boxes;
         }
         e << YAML::Key << "logistic" << YAML::Value <<
           YAML::Load((d == "combined" ? m.combined : m.features_3d).to_yaml());
@@ -1226,7 +1314,25 @@ ModelSet ModelSet::load(const std::string & dir)
                 "patch_3d score is the first input)");
             }
           }
-          const Eigen::Index want = kNumFeatures3d + (comb ? (m.combined_uses_3d ? 2 : 1) : 0);
+          // Files written before the return features existed have no such field: without them.
+          const auto flag = [&](const char * key) {
+              try {
+                return n[key] && n[key].as<bool>();
+              } catch (const YAML::Exception &) {
+                throw ModelFileError("'" + path + "': field '" + key + "' must be true or false");
+              }
+            };
+          const bool with_returns = flag("return_features");
+          if (comb) {
+            m.refine_boxes = flag("boxes_from_returns");
+            if (m.refine_boxes && !with_returns) {
+              throw ModelFileError("'" + path + "': field 'boxes_from_returns' needs 'return_features: true' (both "
+                "read the scanner depth)");
+            }
+          }
+          (comb ? m.comb_returns : m.f3d_returns) = with_returns;
+          const Eigen::Index want = kNumFeatures3d + (with_returns ? kNumReturnFeatures : 0) +
+            (comb ? (m.combined_uses_3d ? 2 : 1) : 0);
           if (lr.inputs() != want) {
             throw ModelFileError("'" + path + "': field 'logistic.mean' must hold " + std::to_string(want) +
               " numbers (one per input)");

@@ -142,6 +142,7 @@ SceneInput SceneRecord::input() const
   SceneInput in;
   in.image = image;
   in.depth = depth;
+  in.scanner_depth = scanner_depth;
   in.intrinsics = intrinsics;
   for (const auto & p : planes) {
     if (p.is_floor) {

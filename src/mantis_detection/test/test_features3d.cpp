@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -246,4 +247,83 @@ TEST(Features3d, CombinationBeatsEitherPartOnMugsVersusPictures)
   EXPECT_GT(rc.max_f1, r2.max_f1 + 0.1);
   EXPECT_GE(rc.average_precision, r3.average_precision);
   EXPECT_GT(rc.max_f1, r3.max_f1);
+}
+
+TEST(Features3d, ReturnFeaturesMeasureMissingLaserInAndAroundTheWindow)
+{
+  // A dark object: no laser return on a 20 x 20 block of an otherwise measured surface; zero depth
+  // counts as no return too.
+  cv::Mat scan(100, 100, CV_32FC1, cv::Scalar(1.0f));
+  scan(cv::Rect(40, 40, 20, 20)).setTo(std::numeric_limits<float>::quiet_NaN());
+  scan.at<float>(99, 99) = 0.0f;
+  ASSERT_EQ(return_feature_names().size(), static_cast<std::size_t>(kNumReturnFeatures));
+  EXPECT_STREQ(return_feature_names()[0], "no_return_window");
+
+  // On the block: no return inside, returns all around.
+  Eigen::VectorXd on = compute_return_features(scan, Box{40, 40, 20, 20});
+  ASSERT_EQ(on.size(), kNumReturnFeatures);
+  EXPECT_DOUBLE_EQ(on[0], 1.0);  // window
+  EXPECT_DOUBLE_EQ(on[1], 1.0);  // centre
+  EXPECT_DOUBLE_EQ(on[2], 0.0);  // left band, x 30..40
+  EXPECT_DOUBLE_EQ(on[3], 0.0);  // right band, x 60..70
+  EXPECT_DOUBLE_EQ(on[4], 0.0);  // above
+  EXPECT_DOUBLE_EQ(on[5], 0.0);  // below
+
+  // Half on the block (x 30..50): half the window, half its centre (x 35..45), the right band
+  // (x 50..60) wholly on it; the bands above and below (y 30..40, 60..70) off it.
+  Eigen::VectorXd half = compute_return_features(scan, Box{30, 40, 20, 20});
+  EXPECT_DOUBLE_EQ(half[0], 0.5);
+  EXPECT_DOUBLE_EQ(half[1], 0.5);
+  EXPECT_DOUBLE_EQ(half[2], 0.0);
+  EXPECT_DOUBLE_EQ(half[3], 1.0);
+  EXPECT_DOUBLE_EQ(half[4], 0.0);
+  EXPECT_DOUBLE_EQ(half[5], 0.0);
+
+  // At the image corner the left band and the band above lie outside: they take the window's
+  // fraction (1 of 100 pixels at the other corner).
+  Eigen::VectorXd corner = compute_return_features(scan, Box{90, 90, 10, 10});
+  EXPECT_DOUBLE_EQ(corner[0], 0.01);
+  EXPECT_DOUBLE_EQ(corner[3], 0.01);  // right band outside
+  EXPECT_DOUBLE_EQ(corner[5], 0.01);  // below outside
+  EXPECT_DOUBLE_EQ(corner[2], 0.0);   // left band x 85..90 measured
+
+  // A window wholly outside the image gives zeros; a depth of the wrong type is refused.
+  EXPECT_TRUE(compute_return_features(scan, Box{200, 200, 10, 10}).isZero());
+  EXPECT_THROW(compute_return_features(cv::Mat(10, 10, CV_16UC1), Box{0, 0, 5, 5}), std::invalid_argument);
+}
+
+TEST(Features3d, BoxOnPartOfANoReturnRegionGrowsTowardsIt)
+{
+  // A laser-dark object 30 x 20 pixels at (40, 40).
+  cv::Mat scan(100, 100, CV_32FC1, cv::Scalar(1.0f));
+  scan(cv::Rect(40, 40, 30, 20)).setTo(std::numeric_limits<float>::quiet_NaN());
+  // A box on its left half: the region within the box grown by 35 % (x 34..60) is 20 x 20 at
+  // (40, 40); the box moves halfway to it.
+  const Box part = refine_box_from_returns(scan, Box{40, 40, 15, 20});
+  EXPECT_DOUBLE_EQ(part.x, 40.0);
+  EXPECT_DOUBLE_EQ(part.y, 40.0);
+  EXPECT_DOUBLE_EQ(part.w, 17.5);
+  EXPECT_DOUBLE_EQ(part.h, 20.0);
+  // On the whole object it stays where it is.
+  const Box whole = refine_box_from_returns(scan, Box{40, 40, 30, 20});
+  EXPECT_DOUBLE_EQ(whole.x, 40.0);
+  EXPECT_DOUBLE_EQ(whole.w, 30.0);
+  // No region under the box, or one of at most a fifth of its area: unchanged.
+  const Box away = refine_box_from_returns(scan, Box{0, 0, 20, 20});
+  EXPECT_DOUBLE_EQ(away.x, 0.0);
+  EXPECT_DOUBLE_EQ(away.w, 20.0);
+  cv::Mat speck(100, 100, CV_32FC1, cv::Scalar(1.0f));
+  speck(cv::Rect(50, 50, 4, 4)).setTo(0.0f);  // zero depth = no return too; 16 <= 0.2 x 400
+  const Box small = refine_box_from_returns(speck, Box{45, 45, 20, 20});
+  EXPECT_DOUBLE_EQ(small.x, 45.0);
+  EXPECT_DOUBLE_EQ(small.w, 20.0);
+  speck(cv::Rect(50, 50, 8, 8)).setTo(0.0f);  // 64 < 80: still too small
+  EXPECT_DOUBLE_EQ(refine_box_from_returns(speck, Box{45, 45, 20, 20}).w, 20.0);
+  speck(cv::Rect(50, 50, 10, 10)).setTo(0.0f);  // large enough, but IoU 100 / 400 <= 0.3
+  EXPECT_DOUBLE_EQ(refine_box_from_returns(speck, Box{45, 45, 20, 20}).w, 20.0);
+  speck(cv::Rect(50, 50, 12, 12)).setTo(0.0f);  // IoU 144 / 400
+  const Box enough = refine_box_from_returns(speck, Box{45, 45, 20, 20});
+  EXPECT_DOUBLE_EQ(enough.x, 47.5);
+  EXPECT_DOUBLE_EQ(enough.w, 16.0);
+  EXPECT_THROW(refine_box_from_returns(cv::Mat(10, 10, CV_8UC1), Box{0, 0, 5, 5}), std::invalid_argument);
 }

@@ -3,12 +3,15 @@
 // 3-D beating 2-D where only depth tells objects from pictures, and model-file errors naming the
 // file and field. Also the logistic model's YAML round trip, aspect clustering of training boxes,
 // merging of aspect sub-models' detections, a class with two aspect groups getting two
-// sub-models, format-1 (single-model) files still loading, and combined rescoring patch_3d's
-// detections.
+// sub-models, format-1 (single-model) files still loading, combined rescoring patch_3d's
+// detections, and the return features (where the scanner got no laser return) of scenes that have
+// a scanner depth.
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <tuple>
 
@@ -475,4 +478,125 @@ TEST_F(ModelSetTest, NegativeOverlapReachesTheSubModels)
   EXPECT_TRUE(differ);
   p.negative_max_iou = 0.5;
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+namespace
+{
+
+/// The scenes with a scanner depth: their depth, with no laser return on the mugs (dark mugs;
+/// the fused depth still shows them).
+std::vector<SceneRecord> with_dark_mugs(std::vector<SceneRecord> v)
+{
+  for (auto & s : v) {
+    s.scanner_depth = s.depth.clone();
+    for (const auto & l : s.labels) {
+      const cv::Rect r = cv::Rect(cvRound(l.box.x), cvRound(l.box.y), cvRound(l.box.w), cvRound(l.box.h)) &
+        cv::Rect(0, 0, s.depth.cols, s.depth.rows);
+      s.scanner_depth(r).setTo(std::numeric_limits<float>::quiet_NaN());
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_F(ModelSetTest, ReturnFeaturesNeedTheScannerDepth)
+{
+  // The fixture's scenes have no scanner depth: its models go without the return features.
+  EXPECT_FALSE(models_->needs_scanner_depth("features_3d"));
+  EXPECT_FALSE(models_->needs_scanner_depth("combined"));
+  const auto train = with_dark_mugs(*train_);
+  const auto test = with_dark_mugs(*test_);
+  std::vector<std::string> dark_stages;
+  const ModelSet dark = ModelSet::train(train, small_params(), nullptr,
+    [&](const std::string & stage) {dark_stages.push_back(stage);});
+  EXPECT_TRUE(std::any_of(dark_stages.begin(), dark_stages.end(), [](const std::string & s) {
+      return s.find("boxes from the no-return regions") != std::string::npos;
+    }));
+  EXPECT_TRUE(dark.needs_scanner_depth("features_3d"));
+  EXPECT_TRUE(dark.needs_scanner_depth("combined"));
+  EXPECT_FALSE(dark.needs_scanner_depth("patch_3d"));
+  EXPECT_FALSE(dark.needs_scanner_depth("patch_2d"));
+
+  // One training scene without its scanner depth turns them off, and the training says so.
+  auto one_missing = train;
+  one_missing[3].scanner_depth = cv::Mat();
+  std::vector<std::string> stages;
+  const ModelSet plain = ModelSet::train(one_missing, small_params(), nullptr,
+    [&](const std::string & stage) {stages.push_back(stage);});
+  EXPECT_FALSE(plain.needs_scanner_depth("combined"));
+  EXPECT_TRUE(std::any_of(stages.begin(), stages.end(), [](const std::string & s) {
+      return s.find("return features off") != std::string::npos;
+    }));
+  // No return exactly on the mugs: the 3-D features alone tell them better with it (every mug first).
+  const auto gt = ground_truth_of(test);
+  const auto ap = [&](const ModelSet & m) {
+      return evaluate_class(detect_scenes(m, test, "features_3d"), gt, "mug").average_precision;
+    };
+  const double with_returns = ap(dark);
+  const double without = ap(plain);
+  std::printf("features_3d AP on dark mugs: %.3f with the return features, %.3f without\n", with_returns, without);
+  EXPECT_GT(with_returns, 0.99);
+  EXPECT_GT(with_returns, without + 0.03);
+
+  // A scene without the scanner depth is refused by the detectors that read it, naming it.
+  SceneInput in = test[0].input();
+  EXPECT_NO_THROW(dark.detect(in, "combined"));
+  in.scanner_depth = cv::Mat();
+  try {
+    dark.detect(in, "combined");
+    ADD_FAILURE() << "combined with the return features needs the scanner depth";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("scanner_depth"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(dark.detect(in, "patch_3d"));
+  EXPECT_NO_THROW(plain.detect(in, "combined"));
+
+  // The model files say so and load back with the same detections.
+  const fs::path dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_returns";
+  fs::remove_all(dir);
+  dark.save(dir.string());
+  std::ifstream f(dir / "mug_combined.yaml");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("return_features: true"), std::string::npos);
+  const ModelSet loaded = ModelSet::load(dir.string());
+  EXPECT_TRUE(loaded.needs_scanner_depth("features_3d"));
+  const auto a = dark.detect(test[1].input(), "combined");
+  const auto b = loaded.detect(test[1].input(), "combined");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i].score, b[i].score, 1e-6);
+  }
+  // A malformed flag, or one that does not match the logistic's inputs, is refused naming the field.
+  YAML::Node n = YAML::LoadFile((dir / "mug_combined.yaml").string());
+  n["return_features"] = "sometimes";
+  expect_load_refused(dir, "mug_combined.yaml", n, "'return_features'", "a non-boolean flag must be refused");
+  n["return_features"] = false;
+  expect_load_refused(dir, "mug_combined.yaml", n, "'logistic.mean'", "inputs without the return features");
+  n["boxes_from_returns"] = true;
+  expect_load_refused(dir, "mug_combined.yaml", n, "'boxes_from_returns'", "box refinement without the returns");
+
+  // With boxes_from_returns, combined reports each box moved towards its no-return region
+  // (refine_box_from_returns), with the scores of the boxes as detected.
+  n["return_features"] = true;
+  n["boxes_from_returns"] = false;
+  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(n) << "\n";
+  const auto as_detected = ModelSet::load(dir.string()).detect(test[1].input(), "combined");
+  n["boxes_from_returns"] = true;
+  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(n) << "\n";
+  const auto moved = ModelSet::load(dir.string()).detect(test[1].input(), "combined");
+  ASSERT_FALSE(moved.empty());
+  EXPECT_LE(moved.size(), as_detected.size());
+  int changed = 0;
+  for (const auto & d : moved) {
+    const auto same = std::find_if(as_detected.begin(), as_detected.end(), [&](const ClassDetection & e) {
+        return e.score == d.score;
+      });
+    ASSERT_NE(same, as_detected.end());
+    const Box r = refine_box_from_returns(test[1].scanner_depth, same->box);
+    EXPECT_DOUBLE_EQ(d.box.x, r.x);
+    EXPECT_DOUBLE_EQ(d.box.w, r.w);
+    changed += d.box.x != same->box.x || d.box.w != same->box.w;
+  }
+  EXPECT_GT(changed, 0);
 }

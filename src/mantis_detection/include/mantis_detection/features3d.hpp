@@ -7,6 +7,11 @@
 // (signed distance from the window's lowest point to the supporting plane, |support normal . up|),
 // metric width and height (pixel size x median depth / focal length) and the valid-depth fraction.
 // A logistic regression (IRLS with L2 on standardised features) combines them with the 2-D log-odds.
+//
+// Where the laser got no return is a cue of its own: a dark object (most staplers) returns too
+// little light for the scanner, so the fused depth there is the MRF's fill from the desk around it
+// and shows no object. The return features say where the scanner's own depth is missing: in the
+// window, in its central half and in bands beside, above and below it.
 #pragma once
 
 #include <array>
@@ -50,6 +55,26 @@ const std::array<const char *, kNumFeatures3d> & feature3d_names();
 Eigen::VectorXd compute_features3d(const cv::Mat & depth, const Box & box,
   const CameraIntrinsics & intrinsics, const std::optional<Plane> & floor = std::nullopt,
   const std::optional<Plane> & support = std::nullopt);
+
+inline constexpr int kNumReturnFeatures = 6;
+
+/// Names of the return features, in order.
+const std::array<const char *, kNumReturnFeatures> & return_feature_names();
+
+/// Fractions of pixels without a laser return (`scanner_depth` CV_32FC1 metres on the image
+/// raster, NaN or <= 0 = no return) in `box`, in its central half (half its width and height),
+/// and in the bands of half its width left and right of it and of half its height above and below
+/// it. Regions are clipped to the image; a band wholly outside it takes the window's fraction (no
+/// contrast either way); a window wholly outside gives zeros.
+Eigen::VectorXd compute_return_features(const cv::Mat & scanner_depth, const Box & box);
+
+/// `box` moved halfway towards the no-return region it lies on: the connected region (4-neighbour)
+/// of pixels without a laser return, within `box` grown by 35 % of its size on each side, that
+/// covers most of `box`; when that region has more pixels than a fifth of the box's area and its
+/// bounding box overlaps `box` by IoU > 0.3, each of x, y, w, h becomes the mean of the two.
+/// Otherwise `box` unchanged. A laser-dark object (a stapler of most colours) is such a region
+/// (with its laser shadow), and a detection on part of it grows towards the whole.
+Box refine_box_from_returns(const cv::Mat & scanner_depth, const Box & box);
 
 struct LogisticParams
 {

@@ -52,6 +52,10 @@ struct SceneInput
   CameraIntrinsics intrinsics;
   std::optional<Plane> floor;       ///< the floor plane when one was found
   std::vector<Plane> planes;        ///< dominant planes (support candidates), floor included
+  /// The scanner's own depth on the image raster (CV_32FC1 metres, NaN or <= 0 = no laser
+  /// return), for the return features of features_3d / combined models trained with them
+  /// (ModelSet::needs_scanner_depth); empty = not given.
+  cv::Mat scanner_depth;
 };
 
 /// One detection after non-maximum suppression.
@@ -140,6 +144,14 @@ struct ModelTrainingParams
   /// (LogisticParams::squared_from), so a band of metric size or height is learnable; false =
   /// linear in the features.
   bool squared_3d_features = true;
+  /// features_3d and combined also take the return features (compute_return_features: where the
+  /// scanner got no laser return in and around the window) when every training scene has its
+  /// scanner depth; false = never.
+  bool return_features = true;
+  /// With the return features: combined's boxes are moved towards the no-return region they lie
+  /// on (refine_box_from_returns) for a class whose patch_3d detections on the calibration scenes
+  /// get a higher AP so; false = never.
+  bool refine_boxes_from_returns = true;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
   int num_patches = 80;
   int boost_rounds = 80;
@@ -230,6 +242,9 @@ public:
   std::vector<std::string> classes() const;
   /// Whether every class has a model for `detector` (one of the names above).
   bool has(const std::string & detector) const;
+  /// Whether `detector` reads SceneInput::scanner_depth for some class (its features_3d or
+  /// combined model takes the return features).
+  bool needs_scanner_depth(const std::string & detector) const;
 
   /// Detections of every class by `detector`, best first within each class. One object gets one
   /// class: a detection overlapping a more probable kept detection of another class by IoU >

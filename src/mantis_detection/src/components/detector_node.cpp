@@ -68,6 +68,8 @@ bool same_intrinsics(const det::CameraIntrinsics & a, const det::CameraIntrinsic
 
 /// Tasks kept for lookup by the scene (the synchronizer's queue depth).
 constexpr std::size_t kBaselineTasksKept = 4;
+/// /scanner/depth messages kept for lookup by the scene's stamp.
+constexpr std::size_t kReturnsKept = 4;
 
 det::Plane to_plane(const mantis_msgs::msg::Plane & m)
 {
@@ -210,6 +212,23 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
       [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
   planes_sub_ = create_subscription<PlaneArray>("/fusion/planes", in_qos,
       [this](std::shared_ptr<const PlaneArray> m) {sync_.add<2>(std::move(m));});
+  needs_returns_ = models_->needs_scanner_depth(params_.detector) ||
+    (!params_.baseline_detector.empty() && models_->needs_scanner_depth(params_.baseline_detector));
+  if (needs_returns_) {
+    // The scanner's own depth (where the laser got no return), for the return features.
+    returns_sub_ = create_subscription<Image>("/scanner/depth", in_qos,
+        [this](std::shared_ptr<const Image> m) {
+          returns_.push_back(m);
+          if (returns_.size() > kReturnsKept) {returns_.pop_front();}
+          if (awaiting_returns_ &&
+          mantis::message_stamp_ns(*awaiting_returns_->image) == mantis::message_stamp_ns(*m))
+          {
+            const Pending p = *awaiting_returns_;
+            awaiting_returns_.reset();
+            detect(p.image, p.depth, p.planes);
+          }
+        });
+  }
   info_sub_ = create_subscription<sensor_msgs::msg::CameraInfo>("/camera/camera_info", in_qos,
       [this](std::shared_ptr<const sensor_msgs::msg::CameraInfo> m) {
         info_ = std::move(m);
@@ -222,9 +241,10 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
       });
   std::string class_list;
   for (const std::string & c : params_.classes) {class_list += (class_list.empty() ? "" : ", ") + c;}
-  MANTIS_INFO(get_logger(), "models {} (classes: {}), detector {}, baseline {}", params_.models_dir,
+  MANTIS_INFO(get_logger(), "models {} (classes: {}), detector {}, baseline {}{}", params_.models_dir,
     class_list, params_.detector,
-    params_.baseline_detector.empty() ? std::string("none") : params_.baseline_detector);
+    params_.baseline_detector.empty() ? std::string("none") : params_.baseline_detector,
+    needs_returns_ ? "; return features from /scanner/depth" : "");
   if (baseline_image_only_) {baseline_thread_ = std::thread([this] {baseline_worker();});}
 }
 
@@ -301,6 +321,24 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
       depth_msg->encoding, depth_msg->width, depth_msg->height, image->width, image->height);
     return;
   }
+  std::shared_ptr<const Image> returns;
+  if (needs_returns_) {
+    const int64_t stamp = mantis::message_stamp_ns(*image);
+    for (const auto & m : returns_) {
+      if (mantis::message_stamp_ns(*m) == stamp) {returns = m;}
+    }
+    if (!returns) {
+      // The fusion's topics came first; the scene waits for its /scanner/depth.
+      awaiting_returns_ = Pending{image, depth_msg, planes};
+      return;
+    }
+    if (returns->encoding != "32FC1" || returns->width != image->width || returns->height != image->height) {
+      MANTIS_ERROR_THROTTLE(get_logger(), 2000,
+        "/scanner/depth must be 32FC1 on the image raster (got {} {}x{} for a {}x{} image); scene skipped",
+        returns->encoding, returns->width, returns->height, image->width, image->height);
+      return;
+    }
+  }
   det::SceneInput scene;
   scene.image = scene_image(*image);
   if (scene.image.empty()) {
@@ -309,6 +347,7 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
     return;
   }
   scene.depth = wrap(*depth_msg, CV_32FC1);
+  if (returns) {scene.scanner_depth = wrap(*returns, CV_32FC1);}
   scene.intrinsics = intrinsics_of(*info_);
   // Support candidates as the detectors were trained (SceneRecord::input): the floor and the
   // horizontal planes, in the fusion's order.

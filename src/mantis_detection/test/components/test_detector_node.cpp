@@ -1,6 +1,7 @@
 // Copyright 2026 Mantis developers. Apache-2.0.
 // DetectorNode in one process: a clear load-time error without models, and on a scene the same
-// detections as the library's ModelSet, on /detections, /detections_3d and /detections_baseline.
+// detections as the library's ModelSet, on /detections, /detections_3d and /detections_baseline
+// (with models that take the return features, once the scene's /scanner/depth has come too).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -116,6 +118,7 @@ TEST(DetectorNode, PublishesTheLibrarysDetectionsForAScene)
       mantis::QoS(2).reliable());
   auto info_pub = probe->create_publisher<sensor_msgs::msg::CameraInfo>("/camera/camera_info",
       mantis::QoS(2).reliable());
+  auto scan_pub = probe->create_publisher<Image>("/scanner/depth", mantis::QoS(2).reliable());
   std::shared_ptr<const vision_msgs::msg::Detection2DArray> d2, base;
   std::shared_ptr<const vision_msgs::msg::Detection3DArray> d3;
   auto s2 = probe->create_subscription<vision_msgs::msg::Detection2DArray>("/detections", qos,
@@ -142,20 +145,36 @@ TEST(DetectorNode, PublishesTheLibrarysDetectionsForAScene)
   info.k = {sp.fx, 0, 319.5, 0, sp.fx, 239.5, 0, 0, 1};
   info_pub->publish(info);
   ASSERT_TRUE(spin_until(ex, [&] {return probe->count_subscribers("/fusion/planes") > 0;}, 10s));
+  const det::ModelSet models = det::ModelSet::load(kModels);
+  // The node reads /scanner/depth only when its detectors take the return features.
+  const bool returns = models.needs_scanner_depth("combined");
+  if (returns) {
+    ASSERT_TRUE(spin_until(ex, [&] {return probe->count_subscribers("/scanner/depth") > 0;}, 10s));
+  }
   for (int i = 0; i < 5; ++i) {ex.spin_once(10ms);}
+  EXPECT_EQ(probe->count_subscribers("/scanner/depth") > 0, returns);
+  // The scanner's own depth: the scene's, without a laser return on the left tenth.
+  cv::Mat scan = scene.depth.clone();
+  scan.colRange(0, 64).setTo(std::numeric_limits<float>::quiet_NaN());
   auto planes = std::make_unique<mantis_msgs::msg::PlaneArray>();
   planes->header.stamp = mantis::Time(stamp).to_msg();
   planes->floor_index = -1;
   image_pub->publish(to_image(scene.image, "mono8", stamp));
   depth_pub->publish(to_image(scene.depth, "32FC1", stamp));
   planes_pub->publish(std::move(planes));
+  if (returns) {
+    // The fusion's topics came first: the scene waits for its /scanner/depth.
+    EXPECT_FALSE(spin_until(ex, [&] {return node->scenes() > 0;}, 2s));
+    EXPECT_FALSE(d2);
+  }
+  scan_pub->publish(to_image(scan, "32FC1", stamp));
   ASSERT_TRUE(spin_until(ex, [&] {return d2 && d3 && base;}, 120s));
 
   det::SceneInput in;
   in.image = scene.image;
   in.depth = scene.depth;
   in.intrinsics = {sp.fx, sp.fx, 319.5, 239.5};
-  const det::ModelSet models = det::ModelSet::load(kModels);
+  in.scanner_depth = scan;
   const auto expected = models.detect(in, "combined");
   const auto expected_base = models.detect(in, "patch_2d");
   EXPECT_EQ(mantis::Time(d2->header.stamp).nanoseconds(), stamp);

@@ -12,8 +12,12 @@
 ///   /fusion/depth        sensor_msgs/msg/Image       32FC1 metres on the image raster, NaN = none
 ///   /fusion/planes       mantis_msgs/msg/PlaneArray  dominant planes, floor_index
 ///   /camera/camera_info  sensor_msgs/msg/CameraInfo  latest kept (intrinsics k)
+///   /scanner/depth       sensor_msgs/msg/Image       32FC1 on the image raster, NaN = no laser
+///                        return; only when `detector` or `baseline_detector` takes the return
+///                        features (ModelSet::needs_scanner_depth); the latest 4 kept
 ///   Image, depth and planes are paired by equal stamps (ExactTimeSynchronizer, queue 4); a scene
-///   complete before the first camera_info waits for it (the latest such scene is kept).
+///   complete before the first camera_info waits for it (the latest such scene is kept), and so
+///   does one whose /scanner/depth of the same stamp has not come yet.
 /// Publishes (reliable, keep_last 10), header = the image's (stamp, camera_optical_frame):
 ///   /detections          vision_msgs/msg/Detection2DArray  `detector`'s detections: bbox (centre,
 ///                        size in pixels), results[0].hypothesis.class_id = class name,
@@ -128,6 +132,10 @@ private:
     std::shared_ptr<const PlaneArray> planes;
   };
   std::optional<Pending> pending_;  ///< a scene complete before the first camera_info
+  bool needs_returns_ = false;      ///< the detectors read /scanner/depth
+  std::deque<std::shared_ptr<const Image>> returns_;  ///< latest /scanner/depth messages
+  std::optional<Pending> awaiting_returns_;  ///< a scene whose /scanner/depth has not come yet
+  std::shared_ptr<mantis::Subscription<Image>> returns_sub_;
   mantis::ExactTimeSynchronizer<Image, Image, PlaneArray> sync_{4};
   std::shared_ptr<mantis::Subscription<Image>> image_sub_, depth_sub_;
   std::shared_ptr<mantis::Subscription<PlaneArray>> planes_sub_;
