@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
@@ -849,6 +850,34 @@ std::vector<std::size_t> evenly_spaced(std::size_t n, int max_count)
   return out;
 }
 
+/// Whether the no-return regions localise class `cls` better: AP of the merged patch_3d detections
+/// of the calibration scenes (`found`, parallel to `cal`; out of fold with cross-fitting), with
+/// the boxes as detected and moved by refined_boxes.
+std::pair<double, double> refinement_aps(const std::string & cls, const PatchModel & patch_3d,
+  const std::vector<SceneDetections> & found, const std::vector<std::size_t> & cal,
+  const std::vector<SceneRecord> & scenes)
+{
+  std::vector<Detection> as_found, refined;
+  std::vector<GroundTruth> gt;
+  for (std::size_t j = 0; j < cal.size(); ++j) {
+    const SceneRecord & sc = scenes[cal[j]];
+    const int id = static_cast<int>(j);
+    for (const auto & l : sc.labels) {
+      if (l.class_name == cls) {
+        gt.push_back(GroundTruth{id, cls, l.box, l.difficult});
+      }
+    }
+    const auto merged = merge_sub_models(cls, patch_3d, found[j], patch_3d.max_detections);
+    for (const auto & d : merged) {
+      as_found.push_back(Detection{id, cls, d.box, d.score});
+    }
+    for (const auto & d : refined_boxes(merged, sc.scanner_depth, patch_3d.nms_iou)) {
+      refined.push_back(Detection{id, cls, d.box, d.score});
+    }
+  }
+  return {evaluate_class(as_found, gt, cls).average_precision, evaluate_class(refined, gt, cls).average_precision};
+}
+
 }  // namespace
 
 ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params,
@@ -963,29 +992,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.f3d_returns = m.comb_returns = returns;
     m.prepare();
     if (returns && params.refine_boxes_from_returns) {
-      // Whether the no-return regions localise this class better: AP of the merged patch_3d
-      // detections of the calibration scenes (out of fold with cross-fitting), boxes as detected
-      // and refined.
-      std::vector<Detection> as_found, refined;
-      std::vector<GroundTruth> gt;
-      for (std::size_t j = 0; j < cal.size(); ++j) {
-        const SceneRecord & sc = scenes[cal[j]];
-        const int id = static_cast<int>(j);
-        for (const auto & l : sc.labels) {
-          if (l.class_name == cls) {
-            gt.push_back(GroundTruth{id, cls, l.box, l.difficult});
-          }
-        }
-        const auto merged = merge_sub_models(cls, m.patch_3d, found3[j], m.patch_3d.max_detections);
-        for (const auto & d : merged) {
-          as_found.push_back(Detection{id, cls, d.box, d.score});
-        }
-        for (const auto & d : refined_boxes(merged, sc.scanner_depth, m.patch_3d.nms_iou)) {
-          refined.push_back(Detection{id, cls, d.box, d.score});
-        }
-      }
-      const double before = evaluate_class(as_found, gt, cls).average_precision;
-      const double after = evaluate_class(refined, gt, cls).average_precision;
+      const auto [before, after] = refinement_aps(cls, m.patch_3d, found3, cal, scenes);
       m.refine_boxes = after > before;
       char line[160];
       std::snprintf(line, sizeof line, "combined's boxes from the no-return regions %s (calibration patch_3d AP "

@@ -328,7 +328,14 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
       if (mantis::message_stamp_ns(*m) == stamp) {returns = m;}
     }
     if (!returns) {
-      // The fusion's topics came first; the scene waits for its /scanner/depth.
+      // The fusion's topics came first; the scene waits for its /scanner/depth. A scene still
+      // waiting from before never got one: it is dropped, and said so.
+      if (awaiting_returns_) {
+        MANTIS_WARN_THROTTLE(get_logger(), 5000,
+          "no /scanner/depth came for the scene of stamp {:.3f} s, scene dropped (the detectors' models take "
+          "the return features: the scanner's depth must be published on /scanner/depth)",
+          static_cast<double>(mantis::message_stamp_ns(*awaiting_returns_->image)) * 1e-9);
+      }
       awaiting_returns_ = Pending{image, depth_msg, planes};
       return;
     }

@@ -17,7 +17,8 @@
 ///                        features (ModelSet::needs_scanner_depth); the latest 4 kept
 ///   Image, depth and planes are paired by equal stamps (ExactTimeSynchronizer, queue 4); a scene
 ///   complete before the first camera_info waits for it (the latest such scene is kept), and so
-///   does one whose /scanner/depth of the same stamp has not come yet.
+///   does one whose /scanner/depth of the same stamp has not come yet (a waiting scene replaced by
+///   the next one is dropped with a warning).
 /// Publishes (reliable, keep_last 10), header = the image's (stamp, camera_optical_frame):
 ///   /detections          vision_msgs/msg/Detection2DArray  `detector`'s detections: bbox (centre,
 ///                        size in pixels), results[0].hypothesis.class_id = class name,
