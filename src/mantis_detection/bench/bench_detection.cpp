@@ -50,7 +50,7 @@ int main(int argc, char ** argv)
     try {
       const ModelSet models = ModelSet::load(models_dir);
       LoadOptions lo;
-      lo.scanner_depth = models.needs_scanner_depth("features_3d") || models.needs_scanner_depth("combined");
+      lo.scanner_depth = models.needs_scanner_depth();
       SceneDataset ds = load_scene_dataset(dataset_dir, lo);
       if (scene_index < 0 || scene_index >= static_cast<int>(ds.scenes.size())) {
         std::cerr << "mantis-bench-detection: --scene " << scene_index << " outside 0.." << ds.scenes.size() - 1 << "\n";

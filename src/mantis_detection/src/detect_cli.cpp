@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -458,19 +459,23 @@ struct EvalOptions
 int run_eval_dataset(const EvalOptions & o)
 {
   const auto t0 = std::chrono::steady_clock::now();
+  std::optional<ModelSet> given;  // --models
+  if (!o.models.empty()) {
+    given = ModelSet::load(o.models);
+  }
   LoadOptions lo;
-  lo.reflectance = o.cascades && o.models.empty();
-  lo.scanner_depth = true;  // models with return features, and the cross-validation's training
+  lo.reflectance = o.cascades && !given;
+  // For models with the return features, or for the cross-validation's training of them.
+  lo.scanner_depth = given ? given->needs_scanner_depth() : o.knobs.return_features;
   SceneDataset ds = load_scene_dataset(o.dataset, lo);
   select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s\n", ds.scenes.size(), o.dataset.c_str(), seconds_since(t0));
   const auto classes = split_list(o.classes);
   std::map<std::string, std::vector<Detection>> dets;  // by detector
-  if (!o.models.empty()) {
-    const ModelSet models = ModelSet::load(o.models);
+  if (given) {
     for (const auto & det : ModelSet::detector_names()) {
-      if (models.has(det)) {
-        dets[det] = detect_scenes(models, ds.scenes, det);
+      if (given->has(det)) {
+        dets[det] = detect_scenes(*given, ds.scenes, det);
       }
     }
   } else {

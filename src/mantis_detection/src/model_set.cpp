@@ -556,8 +556,8 @@ bool ModelSet::has(const std::string & detector) const
 bool ModelSet::needs_scanner_depth(const std::string & detector) const
 {
   return std::any_of(impl_->classes.begin(), impl_->classes.end(), [&](const ClassModel & c) {
-      return (detector == "features_3d" && c.has_f3d && c.f3d_returns) ||
-      (detector == "combined" && c.has_comb && c.comb_returns);
+      return ((detector.empty() || detector == "features_3d") && c.has_f3d && c.f3d_returns) ||
+      ((detector.empty() || detector == "combined") && c.has_comb && c.comb_returns);
     });
 }
 
@@ -851,10 +851,10 @@ std::vector<std::size_t> evenly_spaced(std::size_t n, int max_count)
 }
 
 /// Whether the no-return regions localise class `cls` better: AP of the merged patch_3d detections
-/// of the calibration scenes (`found`, parallel to `cal`; out of fold with cross-fitting), with
+/// of the calibration scenes (`merged`, parallel to `cal`; out of fold with cross-fitting), with
 /// the boxes as detected and moved by refined_boxes.
-std::pair<double, double> refinement_aps(const std::string & cls, const PatchModel & patch_3d,
-  const std::vector<SceneDetections> & found, const std::vector<std::size_t> & cal,
+std::pair<double, double> refinement_aps(const std::string & cls,
+  const std::vector<std::vector<ClassDetection>> & merged, double nms_iou, const std::vector<std::size_t> & cal,
   const std::vector<SceneRecord> & scenes)
 {
   std::vector<Detection> as_found, refined;
@@ -867,11 +867,10 @@ std::pair<double, double> refinement_aps(const std::string & cls, const PatchMod
         gt.push_back(GroundTruth{id, cls, l.box, l.difficult});
       }
     }
-    const auto merged = merge_sub_models(cls, patch_3d, found[j], patch_3d.max_detections);
-    for (const auto & d : merged) {
+    for (const auto & d : merged[j]) {
       as_found.push_back(Detection{id, cls, d.box, d.score});
     }
-    for (const auto & d : refined_boxes(merged, sc.scanner_depth, patch_3d.nms_iou)) {
+    for (const auto & d : refined_boxes(merged[j], sc.scanner_depth, nms_iou)) {
       refined.push_back(Detection{id, cls, d.box, d.score});
     }
   }
@@ -991,8 +990,13 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.combined_uses_3d = params.combined_uses_patch_3d && !m.combined_from_3d;
     m.f3d_returns = m.comb_returns = returns;
     m.prepare();
+    // patch_3d's detections on each calibration scene, merged as at detection time.
+    std::vector<std::vector<ClassDetection>> merged3;
+    for (const auto & f : found3) {
+      merged3.push_back(merge_sub_models(cls, m.patch_3d, f, m.patch_3d.max_detections));
+    }
     if (returns && params.refine_boxes_from_returns) {
-      const auto [before, after] = refinement_aps(cls, m.patch_3d, found3, cal, scenes);
+      const auto [before, after] = refinement_aps(cls, merged3, m.patch_3d.nms_iou, cal, scenes);
       m.refine_boxes = after > before;
       char line[160];
       std::snprintf(line, sizeof line, "combined's boxes from the no-return regions %s (calibration patch_3d AP "
@@ -1017,7 +1021,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         }
       }
       if (m.combined_from_3d) {
-        for (const auto & c : merge_sub_models(cls, m.patch_3d, found3[j], m.patch_3d.max_detections)) {
+        for (const auto & c : merged3[j]) {
           fc.push_back(combine_features(c.score, window_features(in, c.box, returns)));
           y3.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         }

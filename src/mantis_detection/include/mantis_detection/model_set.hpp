@@ -242,9 +242,9 @@ public:
   std::vector<std::string> classes() const;
   /// Whether every class has a model for `detector` (one of the names above).
   bool has(const std::string & detector) const;
-  /// Whether `detector` reads SceneInput::scanner_depth for some class (its features_3d or
-  /// combined model takes the return features).
-  bool needs_scanner_depth(const std::string & detector) const;
+  /// Whether `detector` ("" = any detector) reads SceneInput::scanner_depth for some class (its
+  /// features_3d or combined model takes the return features).
+  bool needs_scanner_depth(const std::string & detector = "") const;
 
   /// Detections of every class by `detector`, best first within each class. One object gets one
   /// class: a detection overlapping a more probable kept detection of another class by IoU >

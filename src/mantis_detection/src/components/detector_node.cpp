@@ -212,9 +212,9 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
       [this](std::shared_ptr<const Image> m) {sync_.add<1>(std::move(m));});
   planes_sub_ = create_subscription<PlaneArray>("/fusion/planes", in_qos,
       [this](std::shared_ptr<const PlaneArray> m) {sync_.add<2>(std::move(m));});
-  needs_returns_ = models_->needs_scanner_depth(params_.detector) ||
-    (!params_.baseline_detector.empty() && models_->needs_scanner_depth(params_.baseline_detector));
-  if (needs_returns_) {
+  if (models_->needs_scanner_depth(params_.detector) ||
+    (!params_.baseline_detector.empty() && models_->needs_scanner_depth(params_.baseline_detector)))
+  {
     // The scanner's own depth (where the laser got no return), for the return features.
     returns_sub_ = create_subscription<Image>("/scanner/depth", in_qos,
         [this](std::shared_ptr<const Image> m) {
@@ -244,7 +244,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   MANTIS_INFO(get_logger(), "models {} (classes: {}), detector {}, baseline {}{}", params_.models_dir,
     class_list, params_.detector,
     params_.baseline_detector.empty() ? std::string("none") : params_.baseline_detector,
-    needs_returns_ ? "; return features from /scanner/depth" : "");
+    returns_sub_ ? "; return features from /scanner/depth" : "");
   if (baseline_image_only_) {baseline_thread_ = std::thread([this] {baseline_worker();});}
 }
 
@@ -322,7 +322,7 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
     return;
   }
   std::shared_ptr<const Image> returns;
-  if (needs_returns_) {
+  if (returns_sub_) {
     const int64_t stamp = mantis::message_stamp_ns(*image);
     for (const auto & m : returns_) {
       if (mantis::message_stamp_ns(*m) == stamp) {returns = m;}

@@ -133,9 +133,9 @@ private:
     std::shared_ptr<const PlaneArray> planes;
   };
   std::optional<Pending> pending_;  ///< a scene complete before the first camera_info
-  bool needs_returns_ = false;      ///< the detectors read /scanner/depth
   std::deque<std::shared_ptr<const Image>> returns_;  ///< latest /scanner/depth messages
   std::optional<Pending> awaiting_returns_;  ///< a scene whose /scanner/depth has not come yet
+  /// /scanner/depth, subscribed only when the detectors read it
   std::shared_ptr<mantis::Subscription<Image>> returns_sub_;
   mantis::ExactTimeSynchronizer<Image, Image, PlaneArray> sync_{4};
   std::shared_ptr<mantis::Subscription<Image>> image_sub_, depth_sub_;
