@@ -114,7 +114,7 @@ int main(int argc, char ** argv)
     SyntheticSceneParams sp;
     sp.seed = 1000 + static_cast<std::uint64_t>(i);
     const auto s = render_mug_scene(sp);
-    train.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs, {}});
+    train.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs, {}, {}});
   }
   PatchDetectorParams p;
   p.use_depth = !vision_only;

@@ -240,6 +240,7 @@ struct TrainingKnobs
   bool squared_3d = ModelTrainingParams{}.squared_3d_features;
   bool return_features = ModelTrainingParams{}.return_features;
   bool return_boxes = ModelTrainingParams{}.refine_boxes_from_returns;
+  bool no_return_channel = ModelTrainingParams{}.no_return_channel;
   std::string combined_candidates = ModelTrainingParams{}.combined_candidates;
 };
 
@@ -305,6 +306,11 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
   app->add_flag("!--no-return-boxes", k.return_boxes,
     "combined's boxes are never moved towards the no-return region they lie on (default: for each class whose "
     "patch_3d detections on the calibration scenes localise better so; with the return features only)");
+  app->add_flag("--silhouette-patches", k.no_return_channel,
+    "patch_3d's dictionaries of a laser-dark class (the median of its boxes has no laser return on over half its "
+    "central half) also draw patches from the scanner's no-return mask: the silhouettes of dark objects, whose fused "
+    "depth is the MRF's fill (needs every training scene's scanner depth; off by default: on the benchmark it raises "
+    "the stapler's combined AP for both seeds tried, on the generalisation set it lowered it for one of them)");
 }
 
 /// Drops the first `skip` scenes, then keeps at most `max` (0 = all).
@@ -360,6 +366,7 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.squared_3d_features = k.squared_3d;
   p.return_features = k.return_features;
   p.refine_boxes_from_returns = k.return_boxes;
+  p.no_return_channel = k.no_return_channel;
   p.combined_candidates = k.combined_candidates;
   return p;
 }
@@ -382,7 +389,7 @@ int run_train(const TrainOptions & o, const std::string & cmd)
 {
   const auto t0 = std::chrono::steady_clock::now();
   LoadOptions lo;
-  lo.scanner_depth = true;  // the return features (ModelTrainingParams::return_features)
+  lo.scanner_depth = true;  // the return features and the no-return channel
   SceneDataset ds = load_scene_dataset(o.dataset, lo);
   select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s; training...\n", ds.scenes.size(), o.dataset.c_str(),
@@ -465,8 +472,8 @@ int run_eval_dataset(const EvalOptions & o)
   }
   LoadOptions lo;
   lo.reflectance = o.cascades && !given;
-  // For models with the return features, or for the cross-validation's training of them.
-  lo.scanner_depth = given ? given->needs_scanner_depth() : o.knobs.return_features;
+  // For models that read the scanner depth, or for the cross-validation's training of them.
+  lo.scanner_depth = given ? given->needs_scanner_depth() : o.knobs.return_features || o.knobs.no_return_channel;
   SceneDataset ds = load_scene_dataset(o.dataset, lo);
   select_scenes(ds, o.skip_scenes, o.max_scenes);
   std::fprintf(stderr, "loaded %zu scenes from %s in %.1f s\n", ds.scenes.size(), o.dataset.c_str(), seconds_since(t0));

@@ -36,6 +36,9 @@ constexpr const char * kClassModelFormat = "mantis_detection_class_model/2";
 constexpr const char * kClassModelFormatV1 = "mantis_detection_class_model/1";
 constexpr const char * kCalibratedScore = "calibrated_log_odds";
 constexpr const char * kRawScore = "raw_boosted";
+/// patch_3d's no-return channel goes to a class the median of whose boxes has more than this
+/// fraction of its central half without a laser return (ModelTrainingParams::no_return_channel).
+constexpr double kDarkClassMedian = 0.5;
 
 double sigmoid(double v)
 {
@@ -156,8 +159,8 @@ SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const Sce
 {
   SceneDetections out;
   for (const auto & d : dets) {
-    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.intrinsics.fx, in.intrinsics.fy, nullptr,
-      &pyramid));
+    out.push_back(d.detect(in.image, depth ? in.depth : cv::Mat(), in.scanner_depth, in.intrinsics.fx,
+      in.intrinsics.fy, nullptr, &pyramid));
   }
   return out;
 }
@@ -242,8 +245,8 @@ void check_scene(const SceneInput & s, bool need_depth, bool need_scanner_depth)
     throw std::invalid_argument("ModelSet::detect: depth must be CV_32FC1 of the image's size");
   }
   if (need_scanner_depth && (s.scanner_depth.type() != CV_32FC1 || s.scanner_depth.size() != s.image.size())) {
-    throw std::invalid_argument("ModelSet::detect: the models take the return features: scanner_depth must be "
-      "CV_32FC1 of the image's size");
+    throw std::invalid_argument("ModelSet::detect: the models read the scanner's depth (return features or the "
+      "no-return channel): scanner_depth must be CV_32FC1 of the image's size");
   }
   if (!(s.intrinsics.fx > 0.0) || !(s.intrinsics.fy > 0.0)) {
     throw std::invalid_argument("ModelSet::detect: intrinsics need fx > 0 and fy > 0");
@@ -270,7 +273,8 @@ double window_score_3d(const PatchModel & pm, const std::vector<PatchDetector> &
 {
   double best = -std::numeric_limits<double>::infinity();
   for (std::size_t g = 0; g < pm.subs.size(); ++g) {
-    best = std::max(best, pm.subs[g].calibration.decision(one(detectors[g].score_window(s.image, s.depth, b))));
+    const double raw = detectors[g].score_window(s.image, s.depth, b, s.scanner_depth);
+    best = std::max(best, pm.subs[g].calibration.decision(one(raw)));
   }
   return best;
 }
@@ -556,8 +560,13 @@ bool ModelSet::has(const std::string & detector) const
 bool ModelSet::needs_scanner_depth(const std::string & detector) const
 {
   return std::any_of(impl_->classes.begin(), impl_->classes.end(), [&](const ClassModel & c) {
-      return ((detector.empty() || detector == "features_3d") && c.has_f3d && c.f3d_returns) ||
-      ((detector.empty() || detector == "combined") && c.has_comb && c.comb_returns);
+      const bool p3 = c.has_3d && std::any_of(c.patch_3d.subs.begin(), c.patch_3d.subs.end(), [](const SubModel & s) {
+          return s.detector.params().use_no_return;
+        });
+      return ((detector.empty() || detector == "patch_3d") && p3) ||
+      ((detector.empty() || detector == "features_3d") && c.has_f3d && c.f3d_returns) ||
+      ((detector.empty() || detector == "combined") && c.has_comb &&
+      (c.comb_returns || (p3 && (c.combined_from_3d || c.combined_uses_3d))));
     });
 }
 
@@ -649,6 +658,21 @@ struct ClassLabels
   std::vector<double> aspects;                       ///< per group: window aspect (median h / w)
   std::vector<std::vector<double>> widths, metric_w, metric_h;  ///< per group
 };
+
+/// Median over the class's positives (every aspect group) of the fraction of their central half
+/// without a laser return (compute_return_features' second value); NaN without positives.
+double median_central_no_return(const std::vector<SceneRecord> & scenes, const ClassLabels & lab)
+{
+  std::vector<double> v;
+  for (const auto & group : lab.pos) {
+    for (std::size_t i = 0; i < group.size(); ++i) {
+      for (const Box & b : group[i]) {
+        v.push_back(compute_return_features(scenes[i].scanner_depth, b)(1));
+      }
+    }
+  }
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : percentile(v, 0.5);
+}
 
 ClassLabels class_labels(const std::vector<SceneRecord> & scenes, const std::string & cls,
   const ModelTrainingParams & params)
@@ -751,6 +775,10 @@ PatchDetectorParams group_params(const ClassLabels & lab, std::size_t g, const s
   p.seed = sd;
   p.dictionary.seed = sd;
   p.use_depth = depth;
+  p.use_no_return = depth && params.no_return_channel;
+  if (p.use_no_return) {  // the fourth channel adds its share of patches instead of taking it from the others
+    p.dictionary.num_patches += params.num_patches / 3;
+  }
   if (!lab.metric_w[g].empty()) {
     p.pruning.min_width = 0.8 * percentile(lab.metric_w[g], 0.02);
     p.pruning.max_width = 1.25 * percentile(lab.metric_w[g], 0.98);
@@ -773,6 +801,7 @@ std::vector<PatchDetector> train_groups(const std::vector<SceneRecord> & scenes,
       TrainingImage ti;
       ti.image = scenes[i].image;
       ti.depth = scenes[i].depth;
+      ti.scanner_depth = scenes[i].scanner_depth;
       ti.fx = scenes[i].intrinsics.fx;
       ti.fy = scenes[i].intrinsics.fy;
       ti.objects = lab.pos[g][i];
@@ -879,7 +908,7 @@ std::pair<double, double> refinement_aps(const std::string & cls,
 
 }  // namespace
 
-ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params,
+ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTrainingParams & params_in,
   std::vector<ClassTrainingLog> * log, const TrainingProgress & progress)
 {
   auto stage = [&](const std::string & cls, const std::string & what) {
@@ -887,7 +916,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         progress(cls + ": " + what);
       }
     };
-  params.validate();
+  params_in.validate();
   if (scenes.empty()) {
     throw std::invalid_argument("ModelSet::train: no training scenes");
   }
@@ -897,15 +926,21 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         " lacks a colour image or a CV_32FC1 depth image of its size");
     }
   }
-  // The return features need the scanner's depth of every scene (an imported dataset may have
-  // none).
-  const bool returns = params.return_features &&
-    std::all_of(scenes.begin(), scenes.end(), [](const SceneRecord & s) {
+  // The return features and the no-return channel need the scanner's depth of every scene (an
+  // imported dataset may have none).
+  const bool scanner = std::all_of(scenes.begin(), scenes.end(), [](const SceneRecord & s) {
       return s.scanner_depth.type() == CV_32FC1 && s.scanner_depth.size() == s.image.size();
     });
-  if (params.return_features && !returns) {
-    stage("every class", "return features off (a scene has no scanner depth of the image's size)");
+  ModelTrainingParams params = params_in;
+  if (!scanner && (params.return_features || params.no_return_channel)) {
+    const std::string off = params.return_features && params.no_return_channel ?
+      "return features off, no-return channel off" :
+      params.return_features ? "return features off" : "no-return channel off";
+    stage("every class", off + " (a scene has no scanner depth of the image's size)");
+    params.return_features = false;
+    params.no_return_channel = false;
   }
+  const bool returns = params.return_features;
   ModelSet set;
   std::uint64_t class_seed = params.seed;
   std::vector<std::size_t> every(scenes.size());
@@ -926,11 +961,22 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     lg.sub_model_aspects = lab.aspects;
     const std::string groups = std::to_string(lab.aspects.size()) + " aspect sub-model(s) on " +
       std::to_string(scenes.size()) + " scenes";
+    // The no-return channel for a laser-dark class only: for the others the mask is mostly the
+    // laser's shadows, and its patches take the place of better ones.
+    ModelTrainingParams cp = params;
+    if (params.no_return_channel) {
+      const double dark = median_central_no_return(scenes, lab);
+      cp.no_return_channel = dark > kDarkClassMedian;
+      char line[160];
+      std::snprintf(line, sizeof(line), "patch_3d no-return channel %s (median %.2f of its boxes' central half "
+        "without laser return; on above %.2f)", cp.no_return_channel ? "on" : "off", dark, kDarkClassMedian);
+      stage(cls, line);
+    }
     stage(cls, "patch_2d, " + groups);
-    const auto d2 = train_groups(scenes, every, lab, cls, params, class_seed, false, params.max_mining_scenes,
+    const auto d2 = train_groups(scenes, every, lab, cls, cp, class_seed, false, params.max_mining_scenes,
       &lg.positives, &lg.patches_2d);
     stage(cls, "patch_3d, " + groups);
-    const auto d3 = train_groups(scenes, every, lab, cls, params, class_seed, true, params.max_mining_scenes,
+    const auto d3 = train_groups(scenes, every, lab, cls, cp, class_seed, true, params.max_mining_scenes,
       nullptr, &lg.patches_3d);
 
     // Detections on the calibration scenes for the calibrations and the logistic models: from
@@ -968,8 +1014,8 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         const std::uint64_t fs = class_seed + 100 * static_cast<std::uint64_t>(f + 1);
         stage(cls, "cross-fitting fold " + std::to_string(f + 1) + "/" + std::to_string(folds) + " (patch_2d and " +
           "patch_3d on " + std::to_string(train_idx.size()) + " scenes, detection on the rest)");
-        collect(train_groups(scenes, train_idx, lab, cls, params, fs, false, mining, nullptr, nullptr),
-          train_groups(scenes, train_idx, lab, cls, params, fs, true, mining, nullptr, nullptr), f);
+        collect(train_groups(scenes, train_idx, lab, cls, cp, fs, false, mining, nullptr, nullptr),
+          train_groups(scenes, train_idx, lab, cls, cp, fs, true, mining, nullptr, nullptr), f);
       }
     } else {
       collect(d2, d3, 0);

@@ -59,6 +59,9 @@ void validate(const PatchDetectorParams & p)
   if (p.max_detections < 1) {
     fail("max_detections must be >= 1");
   }
+  if (p.use_no_return && !p.use_depth) {
+    fail("use_no_return needs use_depth (the no-return channel is part of the 3-D variant)");
+  }
   const auto & q = p.pruning;
   if (q.min_valid_fraction < 0.0 || q.min_valid_fraction > 1.0 || q.min_surface_fraction < 0.0 ||
     q.min_surface_fraction > 1.0 || !(q.surface_band > 0.0) || q.min_width > q.max_width ||
@@ -114,6 +117,17 @@ cv::Mat to_gray(const cv::Mat & image)
   throw std::invalid_argument("PatchDetector: image must be CV_8UC1 or CV_8UC3");
 }
 
+/// What a detector reads of one image: the grey image, the fused depth (empty for the vision-only
+/// variant) and the no-return mask (empty without use_no_return; possibly of a part of the image
+/// only, whose top-left is `no_return_origin`).
+struct DetectorImages
+{
+  cv::Mat gray;
+  cv::Mat depth;
+  cv::Mat no_return;
+  cv::Point no_return_origin{0, 0};
+};
+
 /// A training or scored window as channel images, and the window's top-left in them.
 struct WindowCrop
 {
@@ -126,9 +140,10 @@ struct WindowCrop
 /// `left` or right of `right` (original pixels; the image's own borders, or a virtual border for
 /// truncation copies) are cut off, so that -- as for a window hanging over a pyramid level's
 /// border -- the patches there respond 0.
-WindowCrop crop_window(const cv::Mat & gray, const cv::Mat & depth, const Box & box, cv::Size window, int pad,
-  bool use_depth, double left, double right)
+WindowCrop crop_window(const DetectorImages & im, const Box & box, cv::Size window, int pad, double left,
+  double right)
 {
+  const cv::Mat & gray = im.gray;
   const double s = window.width / box.w;
   const double cy = box.y + box.h / 2.0;
   const cv::Mat m = (cv::Mat_<double>(2, 3) << s, 0.0, pad - box.x * s,
@@ -145,29 +160,56 @@ WindowCrop crop_window(const cv::Mat & gray, const cv::Mat & depth, const Box & 
   cv::Mat g;
   cv::warpAffine(gray, g, m, cs, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::Mat d;
-  if (use_depth) {
-    cv::warpAffine(depth, d, m, cs, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  if (!im.depth.empty()) {
+    cv::warpAffine(im.depth, d, m, cs, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
     d = d(keep);
   }
-  return WindowCrop{compute_channels(g(keep), d), cv::Point(pad - c0, pad)};
+  cv::Mat r;
+  if (!im.no_return.empty()) {
+    cv::Mat mr = m.clone();  // from the mask's part of the image
+    mr.at<double>(0, 2) += s * im.no_return_origin.x;
+    mr.at<double>(1, 2) += s * im.no_return_origin.y;
+    cv::warpAffine(im.no_return, r, mr, cs, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    r = r(keep);
+  }
+  return WindowCrop{compute_channels(g(keep), d, r), cv::Point(pad - c0, pad)};
 }
 
 /// crop_window within the image's own borders.
-WindowCrop crop_window(const cv::Mat & gray, const cv::Mat & depth, const Box & box, cv::Size window, int pad,
-  bool use_depth)
+WindowCrop crop_window(const DetectorImages & im, const Box & box, cv::Size window, int pad)
 {
-  return crop_window(gray, depth, box, window, pad, use_depth, 0.0, gray.cols);
+  return crop_window(im, box, window, pad, 0.0, im.gray.cols);
 }
 
-void check_inputs(const cv::Mat & image, const cv::Mat & depth, bool use_depth)
+void check_inputs(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & scanner_depth,
+  const PatchDetectorParams & p)
 {
   if (image.empty()) {
     throw std::invalid_argument("PatchDetector: image is empty");
   }
-  if (use_depth && (depth.type() != CV_32FC1 || depth.size() != image.size())) {
+  if (p.use_depth && (depth.type() != CV_32FC1 || depth.size() != image.size())) {
     throw std::invalid_argument(
       "PatchDetector: the 3-D variant needs a CV_32FC1 depth image of the image's size");
   }
+  if (p.use_no_return && (scanner_depth.type() != CV_32FC1 || scanner_depth.size() != image.size())) {
+    throw std::invalid_argument("PatchDetector: the no-return channel (use_no_return) needs the scanner depth "
+      "(CV_32FC1 of the image's size)");
+  }
+}
+
+/// The images detector `p` reads of one image (checked as check_inputs does); with `only`, the
+/// no-return mask of just that part of the image (clipped to it).
+DetectorImages detector_images(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & scanner_depth,
+  const PatchDetectorParams & p, std::optional<cv::Rect> only = std::nullopt)
+{
+  check_inputs(image, depth, scanner_depth, p);
+  DetectorImages out{to_gray(image), p.use_depth ? depth : cv::Mat(), cv::Mat(), {0, 0}};
+  if (p.use_no_return) {
+    const cv::Rect r = only ? *only & cv::Rect(0, 0, image.cols, image.rows) : cv::Rect(0, 0, image.cols, image.rows);
+    out.no_return = no_return_mask(r.area() > 0 ? scanner_depth(r) : scanner_depth);
+    out.no_return_origin = r.area() > 0 ? r.tl() : cv::Point(0, 0);
+  }
+  return out;
 }
 
 /// Feature rows with the columns `keep`.
@@ -565,6 +607,7 @@ struct PyramidCache::Level
   std::mutex mutex;
   cv::Mat gray;   ///< empty until the first detector resizes the level
   cv::Mat depth;
+  cv::Mat no_return;
   std::unique_ptr<ChannelCache> channels;
 };
 
@@ -573,25 +616,36 @@ struct PyramidCache::Impl
   std::mutex mutex;
   const void * image = nullptr;  ///< the pair the cache is bound to (first use)
   const void * depth = nullptr;
+  const void * scanner_depth = nullptr;
   cv::Size size;
+  cv::Mat no_return;  ///< no_return_mask of the scanner depth, when a detector first needs it
   std::map<std::tuple<int, int, bool>, std::unique_ptr<Level>> levels;  ///< (width, height, depth)
 
-  void bind(const cv::Mat & img, const cv::Mat & dep)
+  /// Binds the cache to the image (first use) or checks that it is the bound one; returns the
+  /// no-return mask when `scanner` is given (computed once).
+  cv::Mat bind(const cv::Mat & img, const cv::Mat & dep, const cv::Mat & scanner)
   {
     const std::lock_guard<std::mutex> lock(mutex);
     if (image == nullptr) {
       image = img.data;
-      depth = dep.data;
       size = img.size();
-      return;
-    }
-    if (image != img.data || size != img.size() || (!dep.empty() && depth != nullptr && depth != dep.data)) {
+    } else if (image != img.data || size != img.size() || (!dep.empty() && depth != nullptr && depth != dep.data) ||
+      (!scanner.empty() && scanner_depth != nullptr && scanner_depth != scanner.data))
+    {
       throw std::invalid_argument("PatchDetector::detect: the PyramidCache holds the levels of another image; "
         "use one cache per image");
     }
     if (depth == nullptr) {
       depth = dep.data;
     }
+    if (scanner.empty()) {
+      return cv::Mat();
+    }
+    if (scanner_depth == nullptr) {
+      scanner_depth = scanner.data;
+      no_return = no_return_mask(scanner);
+    }
+    return no_return;
   }
 
   /// The level of `size` (created empty on first use); one thread at a time works on a level.
@@ -618,9 +672,10 @@ namespace
 
 /// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
 /// (boxes in original pixels, scores) and the level's counts.
-void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat & depth, double s, double fx,
-  double fy, PyramidCache::Level & level, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
+void detect_level(const PatchDetector & det, const DetectorImages & im, double s, double fx, double fy,
+  PyramidCache::Level & level, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
 {
+  const cv::Mat & gray = im.gray;
   const PatchDetectorParams & p = det.params();
   const bool pruning = p.use_depth && p.pruning.enabled;
   const cv::Size win = p.window;
@@ -635,7 +690,16 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
     cv::resize(gray, level.gray, ls, 0.0, 0.0, cv::INTER_LINEAR);
     if (p.use_depth) {
       level.depth = detail::pooled();
-      cv::resize(depth, level.depth, ls, 0.0, 0.0, cv::INTER_NEAREST);
+      cv::resize(im.depth, level.depth, ls, 0.0, 0.0, cv::INTER_NEAREST);
+    }
+  }
+  // The no-return mask when the first detector on the level that reads it comes (the level's
+  // other images and preparations are shared with the detectors that do not).
+  if (p.use_no_return && level.no_return.empty()) {
+    level.no_return = detail::pooled();
+    cv::resize(im.no_return, level.no_return, ls, 0.0, 0.0, cv::INTER_LINEAR);
+    if (level.channels) {
+      level.channels->add_no_return(level.no_return);
     }
   }
   const cv::Mat & lg = level.gray;
@@ -687,7 +751,7 @@ void detect_level(const PatchDetector & det, const cv::Mat & gray, const cv::Mat
     return;
   }
   if (!level.channels) {
-    level.channels = std::make_unique<ChannelCache>(compute_channels(lg, ld));
+    level.channels = std::make_unique<ChannelCache>(compute_channels(lg, ld, level.no_return));
   }
   const ResponseEngine engine(*level.channels, det.dictionary());
   // Row bands of candidates: each band's response maps cover only the rows its windows read,
@@ -757,22 +821,25 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   const PatchDetectorParams & params_in, TrainingReport * report)
 {
   PatchDetectorParams params = params_in;
-  params.dictionary.channels = params.use_depth ?
-    std::vector<Channel>{Channel::kIntensity, Channel::kGradient, Channel::kDepth} :
-    std::vector<Channel>{Channel::kIntensity, Channel::kGradient};
+  params.dictionary.channels = {Channel::kIntensity, Channel::kGradient};
+  if (params.use_depth) {
+    params.dictionary.channels.push_back(Channel::kDepth);
+  }
+  if (params.use_no_return) {
+    params.dictionary.channels.push_back(Channel::kNoReturn);
+  }
   validate(params);
   if (images.empty()) {
     throw std::invalid_argument("PatchDetector::train: no training images");
   }
   const bool pruning = params.use_depth && params.pruning.enabled;
-  std::vector<cv::Mat> grays;
+  std::vector<DetectorImages> ims;
   for (std::size_t i = 0; i < images.size(); ++i) {
-    check_inputs(images[i].image, images[i].depth, params.use_depth);
+    ims.push_back(detector_images(images[i].image, images[i].depth, images[i].scanner_depth, params));
     if (pruning && (!(images[i].fx > 0.0) || !(images[i].fy > 0.0))) {
       throw std::invalid_argument("PatchDetector::train: training image " + std::to_string(i) +
         " lacks focal lengths fx, fy (needed for depth pruning)");
     }
-    grays.push_back(to_gray(images[i].image));
   }
   std::mt19937_64 rng(params.seed);
   auto uni = [&rng](double lo, double hi) {
@@ -791,20 +858,22 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   std::vector<ChannelImages> dict_windows;
   const cv::Rect inner(pad, pad, win.width, win.height);
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const cv::Mat & g = grays[i];
-    const cv::Mat & d = images[i].depth;
+    const DetectorImages & im = ims[i];
     const auto add = [&](const Box & b) {
-        pos_crops.push_back(crop_window(g, d, b, win, pad, params.use_depth));
+        pos_crops.push_back(crop_window(im, b, win, pad));
         // Cropped again without the borders only where the image's border cut the crop.
         const WindowCrop & cut = pos_crops.back();
         const bool whole = cut.window == inner.tl() && cut.channels.intensity.cols == win.width + 2 * pad;
         const ChannelImages c = whole ? cut.channels :
-          crop_window(g, d, b, win, pad, params.use_depth, -kNoBorder, kNoBorder).channels;
+          crop_window(im, b, win, pad, -kNoBorder, kNoBorder).channels;
         ChannelImages w;
         w.intensity = c.intensity(inner).clone();
         w.gradient = c.gradient(inner).clone();
         if (!c.depth.empty()) {
           w.depth = c.depth(inner).clone();
+        }
+        if (!c.no_return.empty()) {
+          w.no_return = c.no_return(inner).clone();
         }
         dict_windows.push_back(std::move(w));
       };
@@ -828,8 +897,8 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
       for (int j = 0; j < params.truncation_copies; ++j) {
         const double cut = uni(params.border_overhang / 4.0, params.border_overhang) * b.w;
         const bool left = uni(0.0, 1.0) < 0.5;
-        const double cols = grays[i].cols;
-        pos_crops.push_back(crop_window(grays[i], images[i].depth, b, win, pad, params.use_depth,
+        const double cols = ims[i].gray.cols;
+        pos_crops.push_back(crop_window(ims[i], b, win, pad,
           left ? std::max(0.0, b.x + cut) : 0.0, left ? cols : std::min(cols, b.x + b.w - cut)));
       }
     }
@@ -854,8 +923,8 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   // survive pruning: the classifier never sees the others).
   const auto scales = pyramid_scales(params);
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const int w = grays[i].cols;
-    const int h = grays[i].rows;
+    const int w = ims[i].gray.cols;
+    const int h = ims[i].gray.rows;
     int added = 0;
     for (int tries = 0; tries < 50 * params.negatives_per_image && added < params.negatives_per_image; ++tries) {
       const double s = scales[static_cast<std::size_t>(uni(0.0, static_cast<double>(scales.size()) - 1e-9))];
@@ -874,7 +943,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
       {
         continue;
       }
-      append_features(x, crop_window(grays[i], images[i].depth, b, win, pad, params.use_depth), det.dict_);
+      append_features(x, crop_window(ims[i], b, win, pad), det.dict_);
       y.push_back(-1);
       ++added;
     }
@@ -907,8 +976,8 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     for (std::size_t j = 0; j < n_mine; ++j) {
       const std::size_t i = j * images.size() / n_mine;
       std::vector<Box> windows;
-      const auto dets = miner.detect(images[i].image, images[i].depth, images[i].fx, images[i].fy, nullptr,
-        nullptr, &windows);
+      const auto dets = miner.detect(images[i].image, images[i].depth, images[i].scanner_depth, images[i].fx,
+        images[i].fy, nullptr, nullptr, &windows);
       int added = 0;
       for (std::size_t k = 0; k < dets.size(); ++k) {  // best first
         const Detection & d = dets[k];
@@ -918,8 +987,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
         if (!may_be_negative(d.box, images[i])) {
           continue;
         }
-        append_features(x, crop_window(grays[i], images[i].depth, windows[k], win, pad, params.use_depth),
-          det.dict_);
+        append_features(x, crop_window(ims[i], windows[k], win, pad), det.dict_);
         y.push_back(-1);
         ++added;
       }
@@ -942,13 +1010,20 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
 std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
   double fx, double fy, DetectionStats * stats, PyramidCache * cache) const
 {
-  return detect(image, depth, fx, fy, stats, cache, nullptr);
+  return detect(image, depth, cv::Mat(), fx, fy, stats, cache, nullptr);
 }
 
 std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
-  double fx, double fy, DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const
+  const cv::Mat & scanner_depth, double fx, double fy, DetectionStats * stats, PyramidCache * cache) const
 {
-  check_inputs(image, depth, params_.use_depth);
+  return detect(image, depth, scanner_depth, fx, fy, stats, cache, nullptr);
+}
+
+std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Mat & depth,
+  const cv::Mat & scanner_depth, double fx, double fy, DetectionStats * stats, PyramidCache * cache,
+  std::vector<Box> * windows) const
+{
+  check_inputs(image, depth, scanner_depth, params_);
   const bool pruning = params_.use_depth && params_.pruning.enabled;
   if (pruning && (!(fx > 0.0) || !(fy > 0.0))) {
     throw std::invalid_argument("PatchDetector::detect: depth pruning needs fx > 0 and fy > 0");
@@ -958,8 +1033,10 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   }
   PyramidCache own;
   PyramidCache & pyramid = cache != nullptr ? *cache : own;
-  pyramid.impl_->bind(image, params_.use_depth ? depth : cv::Mat());
-  const cv::Mat gray = to_gray(image);
+  const DetectorImages im{to_gray(image), params_.use_depth ? depth : cv::Mat(),
+    pyramid.impl_->bind(image, params_.use_depth ? depth : cv::Mat(),
+    params_.use_no_return ? scanner_depth : cv::Mat())};
+  const cv::Mat & gray = im.gray;
   const cv::Size win = params_.window;
   // Pyramid levels down to the first smaller than the window.
   std::vector<double> level_scales;
@@ -997,7 +1074,7 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
           cv::Size(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s))),
           params_.use_depth);
         LevelResult & out = levels[static_cast<std::size_t>(li)];
-        detect_level(*this, gray, depth, s, fx, fy, level, out.boxes, out.scores, out.stats);
+        detect_level(*this, im, s, fx, fy, level, out.boxes, out.scores, out.stats);
       }
     }, static_cast<double>(level_scales.size()));
   DetectionStats st;
@@ -1045,9 +1122,11 @@ PatchDetector PatchDetector::with_params(const PatchDetector & trained, const Pa
 {
   validate(params);
   const auto & t = trained.params_;
-  if (params.class_name != t.class_name || params.window != t.window || params.use_depth != t.use_depth) {
+  if (params.class_name != t.class_name || params.window != t.window || params.use_depth != t.use_depth ||
+    params.use_no_return != t.use_no_return)
+  {
     throw std::invalid_argument(
-      "PatchDetector::with_params: class_name, window and use_depth must match the trained detector");
+      "PatchDetector::with_params: class_name, window, use_depth and use_no_return must match the trained detector");
   }
   PatchDetector d = trained;
   d.params_ = params;
@@ -1068,6 +1147,9 @@ std::string PatchDetector::to_yaml() const
   o << YAML::Key << "class_name" << YAML::Value << p.class_name;
   o << YAML::Key << "window" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.window.width << p.window.height << YAML::EndSeq;
   o << YAML::Key << "use_depth" << YAML::Value << p.use_depth;
+  if (p.use_no_return) {  // absent = false: files of detectors without the channel stay as they were
+    o << YAML::Key << "use_no_return" << YAML::Value << true;
+  }
   o << YAML::Key << "stride" << YAML::Value << p.stride;
   o << YAML::Key << "border_overhang" << YAML::Value << p.border_overhang;
   o << YAML::Key << "max_scale" << YAML::Value << p.max_scale;
@@ -1131,6 +1213,7 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
     const YAML::Node w = need(p, "window", "params");
     q.window = cv::Size(w[0].as<int>(), w[1].as<int>());
     q.use_depth = need(p, "use_depth", "params").as<bool>();
+    q.use_no_return = p["use_no_return"] ? p["use_no_return"].as<bool>() : false;
     q.stride = need(p, "stride", "params").as<int>();
     // Optional: files written before windows could overhang the border have none.
     q.border_overhang = p["border_overhang"] ? p["border_overhang"].as<double>() : 0.0;
@@ -1155,8 +1238,11 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
       const std::string where = "patches[" + std::to_string(i++) + "]";
       PatchEntry pe;
       const int c = need(e, "channel", where).as<int>();
-      if (c < 0 || c > 2) {
-        throw std::invalid_argument("patch detector model: " + where + ".channel must be 0, 1 or 2");
+      const int last = q.use_no_return ? 3 : q.use_depth ? 2 : 1;
+      if (c < 0 || c > last) {
+        throw std::invalid_argument("patch detector model: " + where + ".channel must be 0 .. " + std::to_string(last) +
+          " (intensity, gradient" + (q.use_depth ? ", depth" : "") + (q.use_no_return ? ", no-return" : "") +
+          ")");
       }
       pe.channel = static_cast<Channel>(c);
       const YAML::Node off = need(e, "offset", where);
@@ -1185,15 +1271,23 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
   return d;
 }
 
-double PatchDetector::score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const
+double PatchDetector::score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box,
+  const cv::Mat & scanner_depth) const
 {
-  check_inputs(image, depth, params_.use_depth);
   if (!(box.w > 0.0) || !(box.h > 0.0)) {
     throw std::invalid_argument("PatchDetector::score_window: empty box");
   }
+  // The no-return mask only where the crop reads it: the box, the crop's context around it
+  // (kNeighbourhoodRadius crop pixels) and a pixel for the interpolation.
+  const double margin = kNeighbourhoodRadius * box.w / params_.window.width + 2.0;
+  const double top = box.y + box.h / 2.0 - (params_.window.height / 2.0) * box.w / params_.window.width - margin;
+  const int x0 = static_cast<int>(std::floor(box.x - margin));
+  const int y0 = static_cast<int>(std::floor(top));
+  const cv::Rect reads(x0, y0, static_cast<int>(std::ceil(box.x + box.w + margin)) - x0,
+    static_cast<int>(std::ceil(top + params_.window.height * box.w / params_.window.width + 2.0 * margin)) - y0);
+  const DetectorImages im = detector_images(image, depth, scanner_depth, params_, reads);
   FeatureMatrix x;
-  append_features(x, crop_window(to_gray(image), depth, box, params_.window, kNeighbourhoodRadius,
-    params_.use_depth), dict_);
+  append_features(x, crop_window(im, box, params_.window, kNeighbourhoodRadius), dict_);
   return classifier_.score(x.row(0));
 }
 

@@ -70,11 +70,40 @@ const cv::Mat & ChannelImages::get(Channel c) const
     case Channel::kIntensity: return intensity;
     case Channel::kGradient: return gradient;
     case Channel::kDepth: return depth;
+    case Channel::kNoReturn: return no_return;
   }
   throw std::invalid_argument("ChannelImages::get: unknown channel");
 }
 
-ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth)
+const char * channel_name(Channel c)
+{
+  switch (c) {
+    case Channel::kIntensity: return "intensity";
+    case Channel::kGradient: return "gradient";
+    case Channel::kDepth: return "depth";
+    case Channel::kNoReturn: return "no-return";
+  }
+  return "unknown";
+}
+
+cv::Mat no_return_mask(const cv::Mat & scanner_depth)
+{
+  if (scanner_depth.type() != CV_32FC1) {
+    throw std::invalid_argument("no_return_mask: the scanner depth must be CV_32FC1 (metres), got type " +
+      std::to_string(scanner_depth.type()));
+  }
+  cv::Mat out(scanner_depth.size(), CV_32FC1);
+  for (int y = 0; y < scanner_depth.rows; ++y) {
+    const float * in = scanner_depth.ptr<float>(y);
+    float * o = out.ptr<float>(y);
+    for (int x = 0; x < scanner_depth.cols; ++x) {
+      o[x] = in[x] > 0.0f ? 0.0f : 1.0f;  // NaN compares false: no return
+    }
+  }
+  return out;
+}
+
+ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & no_return)
 {
   if (image.empty()) {
     throw std::invalid_argument("compute_channels: image is empty");
@@ -101,14 +130,19 @@ ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth)
   cv::Sobel(out.intensity, dx, CV_32F, 1, 0, 3);
   cv::Sobel(out.intensity, dy, CV_32F, 0, 1, 3);
   cv::magnitude(dx, dy, out.gradient);
-  if (!depth.empty()) {
-    if (depth.type() != CV_32FC1 || depth.size() != image.size()) {
-      throw std::invalid_argument(
-        "compute_channels: depth must be CV_32FC1 of the image size (" +
-        std::to_string(image.cols) + "x" + std::to_string(image.rows) + ")");
-    }
-    out.depth = detail::pooled_clone(depth);
-  }
+  // The optional channels, CV_32FC1 of the image's size (empty = none).
+  const auto optional_channel = [&image](const cv::Mat & m, const char * what) {
+      if (m.empty()) {
+        return cv::Mat();
+      }
+      if (m.type() != CV_32FC1 || m.size() != image.size()) {
+        throw std::invalid_argument(std::string("compute_channels: ") + what + " must be CV_32FC1 of the image size (" +
+          std::to_string(image.cols) + "x" + std::to_string(image.rows) + ")");
+      }
+      return detail::pooled_clone(m);
+    };
+  out.depth = optional_channel(depth, "depth");
+  out.no_return = optional_channel(no_return, "the no-return mask");
   return out;
 }
 
@@ -860,6 +894,17 @@ const ChannelImages & ChannelCache::channels() const
   return impl_->channels;
 }
 
+void ChannelCache::add_no_return(const cv::Mat & no_return)
+{
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  ChannelImages & c = impl_->channels;
+  if (!c.no_return.empty() || no_return.type() != CV_32FC1 || no_return.size() != c.intensity.size()) {
+    throw std::invalid_argument("ChannelCache::add_no_return: the images have a no-return channel, or the mask is "
+      "not CV_32FC1 of their size");
+  }
+  c.no_return = no_return;
+}
+
 struct ResponseEngine::Impl
 {
   std::unique_ptr<ChannelCache> owned;  ///< when built from channel images alone
@@ -889,7 +934,8 @@ struct ResponseEngine::Impl
     const std::lock_guard<std::mutex> lock(c.mutex);
     for (const auto & e : dict.entries) {
       if (channels.get(e.channel).empty()) {
-        throw std::invalid_argument("response_maps: dictionary uses a channel the image lacks (depth)");
+        throw std::invalid_argument(std::string("response_maps: dictionary uses a channel the image lacks (") +
+          channel_name(e.channel) + ")");
       }
       const int ch = static_cast<int>(e.channel);
       auto & prep = c.preps[ch];

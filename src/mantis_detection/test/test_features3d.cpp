@@ -202,7 +202,7 @@ TEST(Features3d, CombinationBeatsEitherPartOnMugsVersusPictures)
     SyntheticSceneParams p;
     p.seed = 1000 + static_cast<std::uint64_t>(i);
     const auto s = render_mug_scene(p);
-    train.push_back(TrainingImage{s.image, cv::Mat(), s.fx, s.fy, s.mugs, {}});
+    train.push_back(TrainingImage{s.image, cv::Mat(), s.fx, s.fy, s.mugs, {}, {}});
   }
   PatchDetectorParams dp;
   dp.use_depth = false;

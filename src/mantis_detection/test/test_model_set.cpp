@@ -508,25 +508,45 @@ TEST_F(ModelSetTest, ReturnFeaturesNeedTheScannerDepth)
   const auto train = with_dark_mugs(*train_);
   const auto test = with_dark_mugs(*test_);
   std::vector<std::string> dark_stages;
-  const ModelSet dark = ModelSet::train(train, small_params(), nullptr,
+  ModelTrainingParams with_channel = small_params();
+  with_channel.no_return_channel = true;
+  const ModelSet dark = ModelSet::train(train, with_channel, nullptr,
     [&](const std::string & stage) {dark_stages.push_back(stage);});
   EXPECT_TRUE(std::any_of(dark_stages.begin(), dark_stages.end(), [](const std::string & s) {
       return s.find("boxes from the no-return regions") != std::string::npos;
     }));
   EXPECT_TRUE(dark.needs_scanner_depth("features_3d"));
   EXPECT_TRUE(dark.needs_scanner_depth("combined"));
-  EXPECT_FALSE(dark.needs_scanner_depth("patch_3d"));
+  EXPECT_TRUE(dark.needs_scanner_depth("patch_3d"));  // its dictionaries' no-return channel
   EXPECT_FALSE(dark.needs_scanner_depth("patch_2d"));
+  const auto said = [](const std::vector<std::string> & stages, const std::string & what) {
+      return std::any_of(stages.begin(), stages.end(), [&](const std::string & s) {
+          return s.find(what) != std::string::npos;
+        });
+    };
+  EXPECT_TRUE(said(dark_stages, "mug: patch_3d no-return channel on (median 1.00"));
+  // Mugs the laser sees: their no-return mask is shadows at most, and the channel stays off.
+  auto seen_train = train;
+  for (auto & s : seen_train) {
+    s.scanner_depth = s.depth.clone();
+  }
+  std::vector<std::string> seen_stages;
+  const ModelSet seen = ModelSet::train(seen_train, with_channel, nullptr,
+    [&](const std::string & stage) {seen_stages.push_back(stage);});
+  EXPECT_TRUE(said(seen_stages, "mug: patch_3d no-return channel off"));
+  EXPECT_FALSE(seen.needs_scanner_depth("patch_3d"));
+  EXPECT_TRUE(seen.needs_scanner_depth("combined"));  // the return features
 
   // One training scene without its scanner depth turns them off, and the training says so.
   auto one_missing = train;
   one_missing[3].scanner_depth = cv::Mat();
   std::vector<std::string> stages;
-  const ModelSet plain = ModelSet::train(one_missing, small_params(), nullptr,
+  const ModelSet plain = ModelSet::train(one_missing, with_channel, nullptr,
     [&](const std::string & stage) {stages.push_back(stage);});
   EXPECT_FALSE(plain.needs_scanner_depth("combined"));
+  EXPECT_FALSE(plain.needs_scanner_depth("patch_3d"));
   EXPECT_TRUE(std::any_of(stages.begin(), stages.end(), [](const std::string & s) {
-      return s.find("return features off") != std::string::npos;
+      return s.find("return features off, no-return channel off") != std::string::npos;
     }));
   // No return exactly on the mugs: the 3-D features alone tell them better with it (every mug first).
   const auto gt = ground_truth_of(test);
@@ -549,7 +569,8 @@ TEST_F(ModelSetTest, ReturnFeaturesNeedTheScannerDepth)
   } catch (const std::invalid_argument & e) {
     EXPECT_NE(std::string(e.what()).find("scanner_depth"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(dark.detect(in, "patch_3d"));
+  EXPECT_THROW(dark.detect(in, "patch_3d"), std::invalid_argument);
+  EXPECT_NO_THROW(dark.detect(in, "patch_2d"));
   EXPECT_NO_THROW(plain.detect(in, "combined"));
 
   // The model files say so and load back with the same detections.

@@ -35,7 +35,7 @@ std::vector<TrainingImage> to_training(const std::vector<SyntheticScene> & scene
 {
   std::vector<TrainingImage> t;
   for (const auto & s : scenes) {
-    t.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs, {}});
+    t.push_back(TrainingImage{s.image, s.depth, s.fx, s.fy, s.mugs, {}, {}});
   }
   return t;
 }
@@ -540,4 +540,137 @@ TEST(PatchDetector, NegativesCloserToTheObjectsLocaliseBetter)
   PatchDetectorParams bad;
   bad.negative_max_iou = 0.5;  // a negative could then be a correct detection
   EXPECT_THROW(validate(bad), std::invalid_argument);
+}
+
+namespace
+{
+
+/// Half the mugs laser-dark: the scanner got no return on their pixels (those nearer than the
+/// wall behind them), and the fused depth there is the wall's, as the MRF fills such a hole from
+/// around it: in depth they are not there.
+std::vector<TrainingImage> with_dark_mugs(const std::vector<SyntheticScene> & scenes)
+{
+  auto out = to_training(scenes);
+  std::size_t k = 0;
+  for (auto & t : out) {
+    t.depth = t.depth.clone();
+    t.scanner_depth = t.depth.clone();
+    for (const Box & b : t.objects) {
+      if (k++ % 2 == 1) {
+        continue;
+      }
+      const cv::Rect r = cv::Rect(cvRound(b.x), cvRound(b.y), cvRound(b.w), cvRound(b.h)) &
+        cv::Rect(0, 0, t.depth.cols, t.depth.rows);
+      cv::Mat d = t.depth(r);
+      std::vector<float> v(d.begin<float>(), d.end<float>());
+      std::sort(v.begin(), v.end());
+      const cv::Mat mug = d < v.back() - 0.05f;  // the farthest pixel in the box is behind the mug
+      d.setTo(v.back(), mug);
+      t.scanner_depth(r).setTo(std::numeric_limits<float>::quiet_NaN(), mug);
+    }
+  }
+  return out;
+}
+
+ClassEvaluation evaluate_on(const PatchDetector & det, const std::vector<TrainingImage> & images)
+{
+  std::vector<Detection> all;
+  std::vector<GroundTruth> gt;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    for (auto x : det.detect(images[i].image, images[i].depth, images[i].scanner_depth, images[i].fx, images[i].fy)) {
+      x.image_id = static_cast<int>(i);
+      all.push_back(x);
+    }
+    for (const auto & b : images[i].objects) {
+      gt.push_back(GroundTruth{static_cast<int>(i), "mug", b, false});
+    }
+  }
+  return evaluate_class(all, gt, "mug");
+}
+
+}  // namespace
+
+TEST_F(PatchDetectorTest, NoReturnChannelFindsLaserDarkMugs)
+{
+  const auto train = with_dark_mugs(*train_);
+  const auto test = with_dark_mugs(*test_);
+  // No depth pruning: the dark mugs' windows show the wall's depth, too far for a mug's size.
+  PatchDetectorParams p = base_params(true);
+  p.pruning.enabled = false;
+  const PatchDetector plain = PatchDetector::train(train, p);
+  p.use_no_return = true;
+  const PatchDetector dark = PatchDetector::train(train, p);
+  const auto entries = dark.dictionary().entries;
+  EXPECT_TRUE(std::any_of(entries.begin(), entries.end(), [](const PatchEntry & e) {
+      return e.channel == Channel::kNoReturn;
+    }));
+  const auto r_plain = evaluate_on(plain, test);
+  const auto r_dark = evaluate_on(dark, test);
+  std::printf("half the mugs laser-dark (their fused depth the wall behind): 3-D AP %.3f max F1 %.3f | with the "
+    "no-return channel AP %.3f max F1 %.3f\n", r_plain.average_precision, r_plain.max_f1, r_dark.average_precision,
+    r_dark.max_f1);
+  EXPECT_GT(r_dark.average_precision, 0.8);
+  EXPECT_GT(r_dark.average_precision, r_plain.average_precision + 0.1);
+
+  // The scanner depth is needed, and its absence named, in training and detection.
+  const auto & s = test[1];
+  ASSERT_FALSE(s.objects.empty());
+  try {
+    dark.detect(s.image, s.depth, s.fx, s.fy);
+    ADD_FAILURE() << "detection with the no-return channel needs the scanner depth";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("scanner depth"), std::string::npos) << e.what();
+  }
+  auto missing = train;
+  missing[2].scanner_depth = cv::Mat();
+  EXPECT_THROW(PatchDetector::train(missing, p), std::invalid_argument);
+  EXPECT_THROW(dark.score_window(s.image, s.depth, s.objects[0]), std::invalid_argument);
+  // score_window reads the mask only around the box: on the scene moved into a larger canvas
+  // the same window scores the same.
+  const Box & box = s.objects[0];
+  const auto moved = [](const cv::Mat & m) {
+      cv::Mat out;
+      cv::copyMakeBorder(m, out, 30, 10, 40, 20, cv::BORDER_REPLICATE);
+      return out;
+    };
+  EXPECT_NEAR(dark.score_window(s.image, s.depth, box, s.scanner_depth),
+    dark.score_window(moved(s.image), moved(s.depth), Box{box.x + 40, box.y + 30, box.w, box.h},
+      moved(s.scanner_depth)),
+    1e-9);
+  p.use_depth = false;
+  EXPECT_THROW(validate(p), std::invalid_argument);  // the channel belongs to the 3-D variant
+  EXPECT_THROW(PatchDetector::with_params(dark, base_params(true)), std::invalid_argument);
+
+  // One pyramid cache for detectors with and without the channel: what each gives alone.
+  PyramidCache cache;
+  const auto shared_plain = plain.detect(s.image, s.depth, s.scanner_depth, s.fx, s.fy, nullptr, &cache);
+  const auto shared_dark = dark.detect(s.image, s.depth, s.scanner_depth, s.fx, s.fy, nullptr, &cache);
+  const auto alone_dark = dark.detect(s.image, s.depth, s.scanner_depth, s.fx, s.fy);
+  ASSERT_EQ(shared_dark.size(), alone_dark.size());
+  for (std::size_t i = 0; i < alone_dark.size(); ++i) {
+    EXPECT_EQ(shared_dark[i].score, alone_dark[i].score);
+  }
+  EXPECT_EQ(shared_plain.size(), plain.detect(s.image, s.depth, s.fx, s.fy).size());
+  const cv::Mat other_scanner = s.scanner_depth.clone();
+  EXPECT_THROW(dark.detect(s.image, s.depth, other_scanner, s.fx, s.fy, nullptr, &cache), std::invalid_argument);
+
+  // The model file says so and loads back with the same detections; without the flag its
+  // no-return patches are refused.
+  const std::string text = dark.to_yaml();
+  EXPECT_NE(text.find("use_no_return: true"), std::string::npos);
+  EXPECT_EQ(plain.to_yaml().find("use_no_return"), std::string::npos);
+  const auto back = PatchDetector::from_yaml(text).detect(s.image, s.depth, s.scanner_depth, s.fx, s.fy);
+  ASSERT_EQ(back.size(), alone_dark.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].score, alone_dark[i].score);
+  }
+  const std::string flag = "use_no_return: true";
+  std::string without = text;
+  without.replace(without.find(flag), flag.size(), "use_no_return: false");
+  try {
+    PatchDetector::from_yaml(without);
+    ADD_FAILURE() << "no-return patches without use_no_return";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find(".channel must be 0 .. 2"), std::string::npos) << e.what();
+  }
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -211,4 +212,64 @@ TEST(PatchDictionary, WindowFeaturesEqualWholeImageMapsForAnyRegion)
   const ResponseEngine second(cache, dict);
   EXPECT_EQ(first.window_features(pts), window_features(ch, part, pts));
   EXPECT_EQ(second.window_features(pts), cols);
+}
+
+TEST(PatchDictionary, NoReturnChannelIsTheScannerDepthsMissingReturns)
+{
+  // The mask: 1 where the scanner depth is NaN or <= 0 (no laser return), 0 where it has a depth.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const cv::Mat scanner = (cv::Mat_<float>(1, 5) << 1.2f, nan, 0.0f, -0.5f, 0.4f);
+  const cv::Mat mask = no_return_mask(scanner);
+  ASSERT_EQ(mask.type(), CV_32FC1);
+  EXPECT_EQ(cv::countNonZero(mask != (cv::Mat_<float>(1, 5) << 0.0f, 1.0f, 1.0f, 1.0f, 0.0f)), 0);
+  EXPECT_THROW(no_return_mask(cv::Mat(2, 2, CV_16U, cv::Scalar(0))), std::invalid_argument);
+
+  // A dark object's silhouette: the channel holds it, and a mask of the wrong size is refused.
+  const cv::Mat img = random_image(80, 60, 21, 0.0f, 1.0f);
+  const cv::Mat depth = random_image(80, 60, 22, 1.0f, 1.3f);
+  cv::Mat silhouette(60, 80, CV_32F, cv::Scalar(0.0f));
+  cv::circle(silhouette, {40, 30}, 12, cv::Scalar(1.0f), cv::FILLED);
+  const ChannelImages ch = compute_channels(img, depth, silhouette);
+  EXPECT_EQ(cv::countNonZero(ch.no_return != silhouette), 0);
+  EXPECT_THROW(compute_channels(img, depth, cv::Mat(10, 10, CV_32F, cv::Scalar(0.0f))), std::invalid_argument);
+
+  // Its NCC is the mean-normalised one (as for intensity).
+  const cv::Mat templ = silhouette(cv::Rect(25, 20, 9, 9)).clone();
+  const cv::Mat map = ncc_map(silhouette, templ, Channel::kNoReturn);
+  EXPECT_EQ(cv::countNonZero(map != ncc_map(silhouette, templ, Channel::kIntensity)), 0);
+  EXPECT_NEAR(map.at<float>(20, 25), 1.0f, 1e-4);
+  EXPECT_NEAR(ncc_reference(silhouette, templ, {31, 18}, Channel::kNoReturn), map.at<float>(18, 31), 1e-4);
+
+  // Dictionaries draw no-return patches only where the mask has structure (an edge of the
+  // silhouette); an all-dark window gives none.
+  std::vector<ChannelImages> windows{compute_channels(img(cv::Rect(28, 18, 24, 24)), depth(cv::Rect(28, 18, 24, 24)),
+      silhouette(cv::Rect(28, 18, 24, 24)))};
+  DictionaryParams p;
+  p.num_patches = 40;
+  p.channels = {Channel::kIntensity, Channel::kGradient, Channel::kDepth, Channel::kNoReturn};
+  const PatchDictionary dict = build_dictionary(windows, {24, 24}, p);
+  int no_return = 0;
+  for (const auto & e : dict.entries) {
+    if (e.channel == Channel::kNoReturn) {
+      ++no_return;
+      cv::Scalar mean;
+      cv::Scalar sd;
+      cv::meanStdDev(e.patch, mean, sd);
+      EXPECT_GE(sd[0], p.min_patch_std_intensity);
+    }
+  }
+  EXPECT_GT(no_return, 0);
+  p.channels = {Channel::kNoReturn};
+  const cv::Mat dark(24, 24, CV_32F, cv::Scalar(1.0f));
+  EXPECT_THROW(build_dictionary({compute_channels(img(cv::Rect(0, 0, 24, 24)), cv::Mat(), dark)}, {24, 24}, p),
+    std::invalid_argument);
+
+  // A dictionary with no-return entries on images without the mask is refused, naming the channel.
+  try {
+    response_maps(compute_channels(img, depth), dict);
+    ADD_FAILURE() << "the images lack the no-return channel";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("no-return"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(response_maps(ch, dict).size(), dict.entries.size());
 }

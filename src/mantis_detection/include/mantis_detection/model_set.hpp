@@ -53,8 +53,9 @@ struct SceneInput
   std::optional<Plane> floor;       ///< the floor plane when one was found
   std::vector<Plane> planes;        ///< dominant planes (support candidates), floor included
   /// The scanner's own depth on the image raster (CV_32FC1 metres, NaN or <= 0 = no laser
-  /// return), for the return features of features_3d / combined models trained with them
-  /// (ModelSet::needs_scanner_depth); empty = not given.
+  /// return), for the return features of features_3d / combined models trained with them and the
+  /// no-return channel of patch_3d's dictionaries (ModelSet::needs_scanner_depth); empty = not
+  /// given.
   cv::Mat scanner_depth;
 };
 
@@ -152,6 +153,14 @@ struct ModelTrainingParams
   /// on (refine_box_from_returns) for a class whose patch_3d detections on the calibration scenes
   /// get a higher AP so; false = never.
   bool refine_boxes_from_returns = true;
+  /// patch_3d's dictionaries also draw patches from the no-return mask of the scanner depth
+  /// (PatchDetectorParams::use_no_return: the silhouettes of laser-dark objects; a third more
+  /// patches) for a laser-dark class -- the median of its training boxes has no return on more
+  /// than half its central half -- when every training scene has its scanner depth. Off by
+  /// default: on bench_office_150 it raised the stapler's combined AP for both seeds tried (+0.03,
+  /// +0.04), on general_office_50, where fewer staplers are laser-dark, it lowered it for one
+  /// (-0.08; the other +0.06).
+  bool no_return_channel = false;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
   int num_patches = 80;
   int boost_rounds = 80;
@@ -243,7 +252,8 @@ public:
   /// Whether every class has a model for `detector` (one of the names above).
   bool has(const std::string & detector) const;
   /// Whether `detector` ("" = any detector) reads SceneInput::scanner_depth for some class (its
-  /// features_3d or combined model takes the return features).
+  /// features_3d or combined model takes the return features, or its patch_3d sub-models -- and
+  /// so a combined model that rescores them -- the no-return channel).
   bool needs_scanner_depth(const std::string & detector = "") const;
 
   /// Detections of every class by `detector`, best first within each class. One object gets one

@@ -1,6 +1,7 @@
 // Sliding-window patch detector (STAIR paper IV): a patch dictionary per class, Gentle AdaBoost on
-// patch responses, hard-negative mining, and -- for the 3-D variant -- depth channels plus
-// candidate pruning from depth before any patch response is looked at.
+// patch responses, hard-negative mining, and -- for the 3-D variant -- depth channels (the fused
+// depth, optionally the scanner's no-return mask) plus candidate pruning from depth before any
+// patch response is looked at.
 //
 // Training, per class: positive windows are cut from the labelled boxes (scaled to the canonical
 // window, with small seeded jitter; with truncation_copies also cut by a virtual image border),
@@ -58,6 +59,10 @@ struct PatchDetectorParams
   /// 3-D variant: depth channel in the dictionary and depth-based pruning. false = vision only
   /// (intensity + gradient). The dictionary's channel list is set from this flag.
   bool use_depth = false;
+  /// 3-D variant only: the no-return mask of the scanner's own depth (no_return_mask: where the
+  /// laser got no return, as on laser-dark objects, whose fused depth is the MRF's fill) is a
+  /// fourth dictionary channel. Training and detection then need each image's scanner depth.
+  bool use_no_return = false;
   DictionaryParams dictionary;
   BoostParams boost;
   int jitter_copies = 2;               ///< extra positives per box, shifted/scaled at random
@@ -104,6 +109,7 @@ struct TrainingImage
   /// Boxes that are neither positives nor negatives (e.g. the class's labels of another aspect
   /// group, truncated or difficult ones): no random or hard negative overlaps them (IoU > 0.3).
   std::vector<Box> ignore;
+  cv::Mat scanner_depth;       ///< CV_32FC1 metres, the scanner's own (required with use_no_return)
 };
 
 struct TrainingReport
@@ -131,7 +137,8 @@ std::vector<double> pyramid_scales(const PatchDetectorParams & params);
 /// The pyramid levels of one image pair and their channel preparations (resized images, channel
 /// images, integral images, depth medians), shared by every PatchDetector::detect call given it:
 /// detectors with the same scale_step (the aspect sub-models and classes of a ModelSet) compute a
-/// level's preparations once. For one image (and depth) only: detect throws
+/// level's preparations once; the no-return mask is added to a level when the first detector
+/// that reads it comes. For one image (and depth, and scanner depth) only: detect throws
 /// std::invalid_argument for another. Thread-safe; the images must outlive the cache.
 class PyramidCache
 {
@@ -160,17 +167,22 @@ public:
   /// Detections (class = params.class_name, image_id = 0) in original image pixels, best first.
   /// `depth` may be empty only for the vision-only variant. `cache` (optional): levels shared
   /// with other detectors on the same image (the detections are the same with or without).
+  /// `scanner_depth` (CV_32FC1 of the image's size) is needed only with use_no_return.
+  std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & scanner_depth,
+    double fx, double fy, DetectionStats * stats = nullptr, PyramidCache * cache = nullptr) const;
+  /// detect without a scanner depth (a detector without use_no_return).
   std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, double fx, double fy,
     DetectionStats * stats = nullptr, PyramidCache * cache = nullptr) const;
 
   /// Boosted score of the window `box` (original pixels), computed on a crop as in training.
   /// A colour image is converted to grey whole on every call: scoring many windows of one image,
-  /// pass it grey (as ModelSet::detect does).
-  double score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box) const;
+  /// pass it grey (as ModelSet::detect does). `scanner_depth`: as for detect.
+  double score_window(const cv::Mat & image, const cv::Mat & depth, const Box & box,
+    const cv::Mat & scanner_depth = cv::Mat()) const;
 
   /// Copy of a trained detector with new detection-time parameters (stride, pyramid scales, NMS,
   /// score threshold, max_detections, pruning, border_overhang). Training-time fields (class,
-  /// window, use_depth) must match; throws std::invalid_argument otherwise.
+  /// window, use_depth, use_no_return) must match; throws std::invalid_argument otherwise.
   static PatchDetector with_params(const PatchDetector & trained, const PatchDetectorParams & params);
 
   /// Model file (YAML): detection parameters, dictionary (channel, offset, template values) and
@@ -189,8 +201,8 @@ public:
 private:
   /// detect, and (into `windows`, parallel to the detections) each detection's whole window, which
   /// hangs over the image border where the detection's box was clipped.
-  std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, double fx, double fy,
-    DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const;
+  std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & scanner_depth,
+    double fx, double fy, DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const;
 
   PatchDetectorParams params_;
   PatchDictionary dict_;

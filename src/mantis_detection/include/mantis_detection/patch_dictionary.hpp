@@ -1,10 +1,12 @@
 // Patch dictionary over image channels (Torralba et al. 2007; STAIR paper IV.A-B).
 //
-// Channels: intensity, gradient magnitude and depth (metres, NaN = missing). A dictionary entry is
+// Channels: intensity, gradient magnitude, depth (metres, NaN = missing) and the no-return mask (1
+// where the laser scanner got no return, 0 where it did; the silhouettes of laser-dark objects and
+// of the laser's shadows). A dictionary entry is
 // a small template cut from a positive training window scaled to the class's canonical window,
 // with its channel and its top-left position in that window. The response of an entry at a window
 // is the maximum normalised cross-correlation over a 7x7 neighbourhood of that position:
-// mean-normalised for intensity and gradient, median-subtracted for depth (template minus its
+// mean-normalised for intensity, gradient and the no-return mask, median-subtracted for depth (template minus its
 // median, image patch minus its median) so that depth templates keep absolute size and shape.
 // Responses are computed from whole-image maps (one per entry) followed by a max filter, and then
 // sampled at each window's offset -- never per window. The template-independent half of every
@@ -24,21 +26,31 @@
 namespace mantis::detection
 {
 
-enum class Channel : int { kIntensity = 0, kGradient = 1, kDepth = 2 };
+enum class Channel : int { kIntensity = 0, kGradient = 1, kDepth = 2, kNoReturn = 3 };
 
-/// Channel images of one image (or pyramid level), all CV_32FC1 of the same size. `depth` may be
-/// empty (vision-only); when present NaN marks a missing return.
+/// The channel's name in messages ("intensity", "gradient", "depth", "no-return").
+const char * channel_name(Channel c);
+
+/// Channel images of one image (or pyramid level), all CV_32FC1 of the same size. `depth` and
+/// `no_return` may be empty (vision-only; no scanner depth); depth's NaN marks a missing value.
 struct ChannelImages
 {
   cv::Mat intensity;  ///< [0, 1]
   cv::Mat gradient;   ///< Sobel gradient magnitude of intensity
   cv::Mat depth;      ///< metres, NaN = missing; empty if no depth
+  cv::Mat no_return;  ///< [0, 1], 1 = no laser return (no_return_mask, resampled); empty if none
   const cv::Mat & get(Channel c) const;
 };
 
-/// Builds channels from an 8-bit gray or BGR image (or CV_32F gray in [0,1]) and an optional
-/// CV_32FC1 depth image of the same size (empty = none).
-ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth);
+/// Builds channels from an 8-bit gray or BGR image (or CV_32F gray in [0,1]), an optional
+/// CV_32FC1 depth image of the same size and an optional CV_32FC1 no-return mask of the same size
+/// (empty = none).
+ChannelImages compute_channels(const cv::Mat & image, const cv::Mat & depth,
+  const cv::Mat & no_return = cv::Mat());
+
+/// The no-return mask of a scanner depth image (CV_32FC1 metres): CV_32FC1, 1 where the depth is
+/// NaN or <= 0 (no laser return), 0 elsewhere. Throws std::invalid_argument for another type.
+cv::Mat no_return_mask(const cv::Mat & scanner_depth);
 
 struct PatchEntry
 {
@@ -131,6 +143,10 @@ public:
   ChannelCache(const ChannelCache &) = delete;
   ChannelCache & operator=(const ChannelCache &) = delete;
   const ChannelImages & channels() const;
+  /// Adds the no-return channel to images without one (CV_32FC1 of their size; throws
+  /// std::invalid_argument otherwise, or when they have one). Not while an engine on the cache is
+  /// in use.
+  void add_no_return(const cv::Mat & no_return);
 
   struct Impl;
 

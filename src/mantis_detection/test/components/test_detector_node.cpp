@@ -146,7 +146,7 @@ TEST(DetectorNode, PublishesTheLibrarysDetectionsForAScene)
   info_pub->publish(info);
   ASSERT_TRUE(spin_until(ex, [&] {return probe->count_subscribers("/fusion/planes") > 0;}, 10s));
   const det::ModelSet models = det::ModelSet::load(kModels);
-  // The node reads /scanner/depth only when its detectors take the return features.
+  // The node reads /scanner/depth only when its detectors do (return features, no-return channel).
   const bool returns = models.needs_scanner_depth("combined");
   if (returns) {
     ASSERT_TRUE(spin_until(ex, [&] {return probe->count_subscribers("/scanner/depth") > 0;}, 10s));

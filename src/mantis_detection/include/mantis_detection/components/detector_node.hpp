@@ -13,8 +13,9 @@
 ///   /fusion/planes       mantis_msgs/msg/PlaneArray  dominant planes, floor_index
 ///   /camera/camera_info  sensor_msgs/msg/CameraInfo  latest kept (intrinsics k)
 ///   /scanner/depth       sensor_msgs/msg/Image       32FC1 on the image raster, NaN = no laser
-///                        return; only when `detector` or `baseline_detector` takes the return
-///                        features (ModelSet::needs_scanner_depth); the latest 4 kept
+///                        return; only when `detector` or `baseline_detector` reads it (the
+///                        return features, the no-return channel of patch_3d's dictionaries:
+///                        ModelSet::needs_scanner_depth); the latest 4 kept
 ///   Image, depth and planes are paired by equal stamps (ExactTimeSynchronizer, queue 4); a scene
 ///   complete before the first camera_info waits for it (the latest such scene is kept), and so
 ///   does one whose /scanner/depth of the same stamp has not come yet (a waiting scene replaced by
