@@ -159,7 +159,7 @@ struct ModelTrainingParams
   /// than half its central half -- when every training scene has its scanner depth. Off by
   /// default: on bench_office_150 it raised the stapler's combined AP for both seeds tried (+0.03,
   /// +0.04), on general_office_50, where fewer staplers are laser-dark, it lowered it for one
-  /// (-0.08; the other +0.06).
+  /// (-0.07; the other +0.06).
   bool no_return_channel = false;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
   int num_patches = 80;

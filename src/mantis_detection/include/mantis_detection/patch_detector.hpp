@@ -57,7 +57,7 @@ struct PatchDetectorParams
   std::string class_name = "mug";
   cv::Size window{24, 24};             ///< canonical window (pixels at the pyramid level)
   /// 3-D variant: depth channel in the dictionary and depth-based pruning. false = vision only
-  /// (intensity + gradient). The dictionary's channel list is set from this flag.
+  /// (intensity + gradient). The dictionary's channel list is set from this flag and the next.
   bool use_depth = false;
   /// 3-D variant only: the no-return mask of the scanner's own depth (no_return_mask: where the
   /// laser got no return, as on laser-dark objects, whose fused depth is the MRF's fill) is a
