@@ -215,7 +215,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   if (models_->needs_scanner_depth(params_.detector) ||
     (!params_.baseline_detector.empty() && models_->needs_scanner_depth(params_.baseline_detector)))
   {
-    // The scanner's own depth (where the laser got no return), for the return features.
+    // The scanner's own depth (where the laser got no return): return features, no-return channel.
     returns_sub_ = create_subscription<Image>("/scanner/depth", in_qos,
         [this](std::shared_ptr<const Image> m) {
           returns_.push_back(m);
@@ -244,7 +244,7 @@ DetectorNode::DetectorNode(const mantis::NodeOptions & options)
   MANTIS_INFO(get_logger(), "models {} (classes: {}), detector {}, baseline {}{}", params_.models_dir,
     class_list, params_.detector,
     params_.baseline_detector.empty() ? std::string("none") : params_.baseline_detector,
-    returns_sub_ ? "; return features from /scanner/depth" : "");
+    returns_sub_ ? "; scanner depth from /scanner/depth" : "");
   if (baseline_image_only_) {baseline_thread_ = std::thread([this] {baseline_worker();});}
 }
 
@@ -332,8 +332,8 @@ void DetectorNode::detect(const std::shared_ptr<const Image> & image,
       // waiting from before never got one: it is dropped, and said so.
       if (awaiting_returns_) {
         MANTIS_WARN_THROTTLE(get_logger(), 5000,
-          "no /scanner/depth came for the scene of stamp {:.3f} s, scene dropped (the detectors' models take "
-          "the return features: the scanner's depth must be published on /scanner/depth)",
+          "no /scanner/depth came for the scene of stamp {:.3f} s, scene dropped (the detectors' models read "
+          "the scanner's depth: it must be published on /scanner/depth)",
           static_cast<double>(mantis::message_stamp_ns(*awaiting_returns_->image)) * 1e-9);
       }
       awaiting_returns_ = Pending{image, depth_msg, planes};
