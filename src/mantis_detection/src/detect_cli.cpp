@@ -229,6 +229,9 @@ struct TrainingKnobs
   double scale_step = ModelTrainingParams{}.scale_step;
   int num_patches = ModelTrainingParams{}.num_patches;
   int boost_rounds = ModelTrainingParams{}.boost_rounds;
+  std::vector<int> cascade_stumps = ModelTrainingParams{}.cascade_stumps;
+  bool no_cascade = false;
+  double cascade_keep = ModelTrainingParams{}.cascade_keep;
   int jitter_copies = ModelTrainingParams{}.jitter_copies;
   double border_overhang = ModelTrainingParams{}.border_overhang;
   double negative_max_iou = ModelTrainingParams{}.negative_max_iou;
@@ -271,6 +274,16 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
     ->check(CLI::PositiveNumber);
   app->add_option("--boost-rounds", k.boost_rounds, "Gentle Boost rounds")->capture_default_str()
     ->check(CLI::PositiveNumber);
+  app->add_option("--cascade-stumps", k.cascade_stumps,
+    "soft cascade checkpoints, comma-separated stump counts: after each, a window whose partial "
+    "sum is below what --cascade-keep of the training positives reach is dropped before the patches only later "
+    "stumps read are computed for it (faster detection; scores of the windows that pass are unchanged)")
+    ->delimiter(',')->capture_default_str()->check(CLI::PositiveNumber);
+  app->add_flag("--no-cascade", k.no_cascade, "train the patch detectors without a soft cascade (every window "
+    "gets every patch)");
+  app->add_option("--cascade-keep", k.cascade_keep,
+    "fraction of the training positives still in the sum that each cascade checkpoint lets through (sets its "
+    "threshold)")->capture_default_str()->check(CLI::Range(0.5, 1.0));
   app->add_option("--jitter-copies", k.jitter_copies, "extra jittered positives per box")->capture_default_str()
     ->check(CLI::NonNegativeNumber);
   app->add_option("--border-overhang", k.border_overhang,
@@ -355,6 +368,8 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.scale_step = k.scale_step;
   p.num_patches = k.num_patches;
   p.boost_rounds = k.boost_rounds;
+  p.cascade_stumps = k.no_cascade ? std::vector<int>{} : k.cascade_stumps;
+  p.cascade_keep = k.cascade_keep;
   p.jitter_copies = k.jitter_copies;
   p.border_overhang = k.border_overhang;
   p.negative_max_iou = k.negative_max_iou;

@@ -498,6 +498,14 @@ void ModelTrainingParams::validate() const
   if (!(scale_step > 1.0)) {
     fail("scale_step must be > 1");
   }
+  for (std::size_t k = 0; k < cascade_stumps.size(); ++k) {
+    if (cascade_stumps[k] < 1 || (k > 0 && cascade_stumps[k] <= cascade_stumps[k - 1])) {
+      fail("cascade_stumps must be >= 1 and strictly increasing");
+    }
+  }
+  if (!(cascade_keep > 0.0 && cascade_keep <= 1.0)) {
+    fail("cascade_keep must be in (0, 1]");
+  }
   if (!(negative_max_iou >= 0.0 && negative_max_iou < 0.5)) {
     fail("negative_max_iou must be in [0, 0.5)");
   }
@@ -764,6 +772,8 @@ PatchDetectorParams group_params(const ClassLabels & lab, std::size_t g, const s
   p.hard_negatives_per_image = params.hard_negatives_per_image;
   p.max_mining_images = params.max_mining_scenes;
   p.stride = params.stride;
+  p.cascade_stumps = params.cascade_stumps;
+  p.cascade_keep = params.cascade_keep;
   p.scale_step = params.scale_step;
   const auto & widths = lab.widths[g];
   p.max_scale = std::min(1.5, ww / std::max(4.0, percentile(widths, 0.03)));
@@ -833,7 +843,9 @@ void fit_logistic(LogisticRegression & lr, const std::vector<Eigen::VectorXd> & 
 {
   if (rows.empty() || std::count(y.begin(), y.end(), 1) == 0 || std::count(y.begin(), y.end(), 0) == 0) {
     throw std::invalid_argument("ModelSet::train: class '" + cls + "': " + what +
-      " calibration needs positive and negative training detections");
+      " calibration needs positive and negative training detections (none of one kind on the calibration "
+      "scenes; with no false one, the detector or its soft cascade separates them: train on harder or more "
+      "scenes, or without the cascade)");
   }
   Eigen::MatrixXd x(static_cast<Eigen::Index>(rows.size()), rows.front().size());
   for (std::size_t k = 0; k < rows.size(); ++k) {

@@ -59,6 +59,22 @@ void validate(const PatchDetectorParams & p)
   if (p.max_detections < 1) {
     fail("max_detections must be >= 1");
   }
+  for (std::size_t k = 0; k < p.cascade_stumps.size(); ++k) {
+    if (p.cascade_stumps[k] < 1 || (k > 0 && p.cascade_stumps[k] <= p.cascade_stumps[k - 1])) {
+      fail("cascade_stumps must be >= 1 and strictly increasing");
+    }
+  }
+  if (!p.cascade_thresholds.empty() && p.cascade_thresholds.size() != p.cascade_stumps.size()) {
+    fail("cascade_thresholds must be empty or hold one threshold per cascade_stumps checkpoint");
+  }
+  for (const double t : p.cascade_thresholds) {
+    if (std::isnan(t)) {
+      fail("cascade_thresholds must be numbers");
+    }
+  }
+  if (!(p.cascade_keep > 0.0 && p.cascade_keep <= 1.0)) {
+    fail("cascade_keep must be in (0, 1]");
+  }
   if (p.use_no_return && !p.use_depth) {
     fail("use_no_return needs use_depth (the no-return channel is part of the 3-D variant)");
   }
@@ -103,6 +119,9 @@ bool surface_and_size_pass(std::vector<float> & v, int total, const DepthPruning
 
 /// Pixel rows of window top-left positions per band in detect().
 constexpr int kBandRows = 48;
+/// Windows that pass a cascade checkpoint go on in groups: a group ends where the next window (in
+/// column order) starts more than this many window widths further right.
+constexpr int kCascadeGroupGap = 1;
 
 cv::Mat to_gray(const cv::Mat & image)
 {
@@ -672,8 +691,56 @@ namespace
 
 /// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
 /// (boxes in original pixels, scores) and the level's counts.
+/// The stages of a detector's boosted sum: stage k adds stumps [ends[k - 1], ends[k]) and reads
+/// the dictionary entries no earlier stage reads; after every stage but the last, windows at or
+/// below its threshold are dropped (PatchDetectorParams::cascade_stumps). Without a cascade, one
+/// stage of every stump and entry.
+struct Stages
+{
+  std::vector<std::size_t> ends;
+  std::vector<double> thresholds;              ///< one per stage but the last
+  std::vector<PatchDictionary> entries;        ///< per stage
+  std::vector<std::vector<int>> features;      ///< per stage: the classifier feature of each entry
+};
+
+Stages stages_of(const PatchDetector & det)
+{
+  const PatchDetectorParams & p = det.params();
+  const auto & stumps = det.classifier().stumps();
+  Stages st;
+  if (p.cascade_thresholds.size() == p.cascade_stumps.size()) {
+    for (std::size_t k = 0; k < p.cascade_stumps.size(); ++k) {
+      if (static_cast<std::size_t>(p.cascade_stumps[k]) < stumps.size()) {  // a later checkpoint cuts nothing
+        st.ends.push_back(static_cast<std::size_t>(p.cascade_stumps[k]));
+        st.thresholds.push_back(p.cascade_thresholds[k]);
+      }
+    }
+  }
+  st.ends.push_back(stumps.size());
+  const std::size_t features = det.dictionary().entries.size();
+  std::vector<int> stage_of(features, -1);
+  std::size_t k = 0;
+  for (std::size_t s = 0; s < st.ends.size(); ++s) {
+    for (; k < st.ends[s]; ++k) {
+      auto & f = stage_of[static_cast<std::size_t>(stumps[k].feature)];
+      f = f < 0 ? static_cast<int>(s) : f;
+    }
+  }
+  st.features.resize(st.ends.size());
+  for (std::size_t f = 0; f < features; ++f) {
+    if (stage_of[f] >= 0) {  // an entry no stump reads (none after training) is never computed
+      st.features[static_cast<std::size_t>(stage_of[f])].push_back(static_cast<int>(f));
+    }
+  }
+  for (const auto & f : st.features) {
+    st.entries.push_back(select_entries(det.dictionary(), f));
+  }
+  return st;
+}
+
 void detect_level(const PatchDetector & det, const DetectorImages & im, double s, double fx, double fy,
-  PyramidCache::Level & level, std::vector<Box> & boxes, std::vector<double> & scores, DetectionStats & st)
+  const Stages & stages, PyramidCache::Level & level, std::vector<Box> & boxes,
+  std::vector<double> & scores, DetectionStats & st)
 {
   const cv::Mat & gray = im.gray;
   const PatchDetectorParams & p = det.params();
@@ -753,10 +820,18 @@ void detect_level(const PatchDetector & det, const DetectorImages & im, double s
   if (!level.channels) {
     level.channels = std::make_unique<ChannelCache>(compute_channels(lg, ld, level.no_return));
   }
-  const ResponseEngine engine(*level.channels, det.dictionary());
+  const auto & stumps = det.classifier().stumps();
+  std::vector<std::unique_ptr<const ResponseEngine>> engines;
+  for (const auto & e : stages.entries) {
+    engines.push_back(std::make_unique<const ResponseEngine>(*level.channels, e));
+  }
+  thread_local std::vector<float> band_feats;   // every feature of the band's windows, column-major
+  thread_local std::vector<std::size_t> alive;  // the band's windows still in the sum
+  thread_local std::vector<cv::Point> group_windows;
   // Row bands of candidates: each band's response maps cover only the rows its windows read,
   // so the temporary maps stay small and in cache.
   level_scores.assign(candidates.size(), 0.0);
+  const std::size_t features = det.dictionary().entries.size();
   std::size_t begin = 0;
   while (begin < candidates.size()) {
     const int band = candidates[begin].y / kBandRows;
@@ -765,15 +840,72 @@ void detect_level(const PatchDetector & det, const DetectorImages & im, double s
       ++end;
     }
     const std::size_t n = end - begin;
-    engine.window_features(candidates.data() + begin, n, feats);
-    // Boosted sums, stump by stump over the band (column-major features; per candidate the same
-    // additions in the same order as BoostedClassifier::score).
+    band_feats.resize(n * features);
     double * out = level_scores.data() + begin;
-    for (const Stump & stump : det.classifier().stumps()) {
-      const float * col = feats.data() + static_cast<std::size_t>(stump.feature) * n;
-      for (std::size_t i = 0; i < n; ++i) {
-        out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+    alive.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      alive[i] = i;
+    }
+    for (std::size_t stage = 0; stage < stages.ends.size() && !alive.empty(); ++stage) {
+      // This stage's entries on the windows alive, in groups of nearby columns after the first
+      // stage (the windows that pass a checkpoint are few and scattered: their maps cover the
+      // groups, not the band between them); scattered into the band's feature columns.
+      const auto & stage_features = stages.features[stage];
+      std::size_t g0 = 0;
+      while (g0 < alive.size() && !stage_features.empty()) {
+        std::size_t g1 = stage == 0 ? alive.size() : g0 + 1;
+        while (g1 < alive.size() &&
+          candidates[begin + alive[g1]].x - candidates[begin + alive[g1 - 1]].x <= kCascadeGroupGap * win.width)
+        {
+          ++g1;
+        }
+        const std::size_t m = g1 - g0;
+        group_windows.clear();
+        for (std::size_t j = g0; j < g1; ++j) {
+          group_windows.push_back(candidates[begin + alive[j]]);
+        }
+        engines[stage]->window_features(group_windows.data(), m, feats);
+        for (std::size_t c = 0; c < stage_features.size(); ++c) {
+          float * to = band_feats.data() + static_cast<std::size_t>(stage_features[c]) * n;
+          const float * from = feats.data() + c * m;
+          for (std::size_t j = 0; j < m; ++j) {
+            to[alive[g0 + j]] = from[j];
+          }
+        }
+        g0 = g1;
       }
+      // Boosted sums, stump by stump (per window the same additions in the same order as
+      // BoostedClassifier::score).
+      for (std::size_t k = stage == 0 ? 0 : stages.ends[stage - 1]; k < stages.ends[stage]; ++k) {
+        const Stump & stump = stumps[k];
+        const float * col = band_feats.data() + static_cast<std::size_t>(stump.feature) * n;
+        if (stage == 0) {
+          for (std::size_t i = 0; i < n; ++i) {
+            out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+          }
+        } else {
+          for (const std::size_t i : alive) {
+            out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+          }
+        }
+      }
+      if (stage + 1 == stages.ends.size()) {
+        break;
+      }
+      // The checkpoint; the windows that pass, in column order for the grouping.
+      std::size_t kept = 0;
+      for (const std::size_t i : alive) {
+        if (out[i] > stages.thresholds[stage]) {
+          alive[kept++] = i;
+        } else {
+          out[i] = -std::numeric_limits<double>::infinity();
+        }
+      }
+      st.cascade_rejected += static_cast<long long>(alive.size() - kept);
+      alive.resize(kept);
+      std::stable_sort(alive.begin(), alive.end(), [&](std::size_t a, std::size_t b) {
+          return candidates[begin + a].x < candidates[begin + b].x;
+        });
     }
     begin = end;
   }
@@ -849,6 +981,9 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   const cv::Size win = params.window;
   PatchDetector det;
   det.params_ = params;
+  // No cascade while training (hard-negative mining scores every window); its threshold is set
+  // at the end.
+  det.params_.cascade_thresholds.clear();
   TrainingReport rep;
 
   // Positive windows (with jitter, and the truncation copies), and the dictionary's windows: the
@@ -999,6 +1134,39 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     }
     train_and_trim();
   }
+  // The cascade's thresholds: each checkpoint lets through cascade_keep of the training positives
+  // (the first rep.positives rows) that passed the checkpoints before it. Checkpoints at or past
+  // the last stump would cut nothing: the detector keeps the others only.
+  const auto & stumps = det.classifier_.stumps();
+  det.params_.cascade_stumps.clear();
+  std::vector<double> partial(static_cast<std::size_t>(rep.positives), 0.0);
+  std::vector<int> alive(static_cast<std::size_t>(rep.positives));
+  for (int i = 0; i < rep.positives; ++i) {
+    alive[static_cast<std::size_t>(i)] = i;
+  }
+  std::size_t done = 0;
+  for (const int checkpoint : params.cascade_stumps) {
+    const auto upto = static_cast<std::size_t>(checkpoint);
+    if (upto >= stumps.size()) {
+      break;
+    }
+    for (; done < upto; ++done) {
+      const Stump & stump = stumps[done];
+      for (const int i : alive) {
+        partial[static_cast<std::size_t>(i)] += x.row(i)[stump.feature] > stump.threshold ? stump.above : stump.below;
+      }
+    }
+    std::vector<double> v;
+    for (const int i : alive) {
+      v.push_back(partial[static_cast<std::size_t>(i)]);
+    }
+    const auto drop = static_cast<std::size_t>(std::floor((1.0 - params.cascade_keep) * static_cast<double>(v.size())));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(drop), v.end());
+    const double threshold = std::nextafter(v[drop], -std::numeric_limits<double>::infinity());
+    det.params_.cascade_stumps.push_back(checkpoint);
+    det.params_.cascade_thresholds.push_back(threshold);
+    std::erase_if(alive, [&](int i) { return !(partial[static_cast<std::size_t>(i)] > threshold); });
+  }
   rep.final_patches = static_cast<int>(det.dict_.entries.size());
   rep.loss = det.classifier_.training_loss();
   if (report != nullptr) {
@@ -1038,6 +1206,7 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
     params_.use_no_return ? scanner_depth : cv::Mat())};
   const cv::Mat & gray = im.gray;
   const cv::Size win = params_.window;
+  const Stages stages = stages_of(*this);
   // Pyramid levels down to the first smaller than the window.
   std::vector<double> level_scales;
   for (double s : pyramid_scales(params_)) {
@@ -1074,7 +1243,7 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
           cv::Size(static_cast<int>(std::lround(gray.cols * s)), static_cast<int>(std::lround(gray.rows * s))),
           params_.use_depth);
         LevelResult & out = levels[static_cast<std::size_t>(li)];
-        detect_level(*this, im, s, fx, fy, level, out.boxes, out.scores, out.stats);
+        detect_level(*this, im, s, fx, fy, stages, level, out.boxes, out.scores, out.stats);
       }
     }, static_cast<double>(level_scales.size()));
   DetectionStats st;
@@ -1088,6 +1257,7 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
     st.windows += l.stats.windows;
     st.pruned += l.stats.pruned;
     st.scored += l.stats.scored;
+    st.cascade_rejected += l.stats.cascade_rejected;
   }
   // The windows (over the border where they overhang) and their boxes in the image.
   thread_local std::vector<Box> clipped;
@@ -1132,6 +1302,8 @@ PatchDetector PatchDetector::with_params(const PatchDetector & trained, const Pa
   d.params_ = params;
   d.params_.dictionary = t.dictionary;
   d.params_.boost = t.boost;
+  d.params_.cascade_stumps = t.cascade_stumps;
+  d.params_.cascade_thresholds = t.cascade_thresholds;
   return d;
 }
 
@@ -1158,6 +1330,12 @@ std::string PatchDetector::to_yaml() const
   o << YAML::Key << "nms_iou" << YAML::Value << p.nms_iou;
   o << YAML::Key << "score_threshold" << YAML::Value << p.score_threshold;
   o << YAML::Key << "max_detections" << YAML::Value << p.max_detections;
+  if (!p.cascade_stumps.empty()) {  // absent = no cascade: files of detectors without one stay as they were
+    o << YAML::Key << "cascade" << YAML::Value << YAML::BeginMap;
+    o << YAML::Key << "stumps" << YAML::Value << YAML::Flow << p.cascade_stumps;
+    o << YAML::Key << "thresholds" << YAML::Value << YAML::Flow << p.cascade_thresholds;
+    o << YAML::EndMap;
+  }
   o << YAML::Key << "pruning" << YAML::Value << YAML::BeginMap;
   o << YAML::Key << "enabled" << YAML::Value << p.pruning.enabled;
   o << YAML::Key << "min_valid_fraction" << YAML::Value << p.pruning.min_valid_fraction;
@@ -1223,6 +1401,15 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
     q.nms_iou = need(p, "nms_iou", "params").as<double>();
     q.score_threshold = need(p, "score_threshold", "params").as<double>();
     q.max_detections = need(p, "max_detections", "params").as<int>();
+    if (p["cascade"]) {
+      const YAML::Node c = p["cascade"];
+      q.cascade_stumps = need(c, "stumps", "params.cascade").as<std::vector<int>>();
+      q.cascade_thresholds = need(c, "thresholds", "params.cascade").as<std::vector<double>>();
+      if (q.cascade_thresholds.size() != q.cascade_stumps.size()) {
+        throw std::invalid_argument("patch detector model: params.cascade.thresholds must hold one threshold per "
+          "checkpoint in params.cascade.stumps");
+      }
+    }
     const YAML::Node r = need(p, "pruning", "params");
     q.pruning.enabled = need(r, "enabled", "pruning").as<bool>();
     q.pruning.min_valid_fraction = need(r, "min_valid_fraction", "pruning").as<double>();
@@ -1267,6 +1454,13 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
   validate(d.params_);
   if (d.classifier_.num_features() != static_cast<int>(d.dict_.entries.size())) {
     throw std::invalid_argument("patch detector model: classifier num_features differs from the patch count");
+  }
+  if (!d.params_.cascade_stumps.empty() &&
+    d.params_.cascade_stumps.back() > static_cast<int>(d.classifier_.stumps().size()))
+  {
+    throw std::invalid_argument("patch detector model: params.cascade.stumps (last " +
+      std::to_string(d.params_.cascade_stumps.back()) + ") exceeds the classifier's " +
+      std::to_string(d.classifier_.stumps().size()) + " stumps");
   }
   return d;
 }

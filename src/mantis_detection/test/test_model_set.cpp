@@ -59,6 +59,9 @@ ModelTrainingParams small_params()
   p.negatives_per_image = 15;
   p.hard_negatives_per_image = 5;
   p.candidates_per_image = 20;
+  // These scenes are easy: a soft cascade drops every background window, and the calibrations
+  // would have no false detection to learn from.
+  p.cascade_stumps.clear();
   return p;
 }
 

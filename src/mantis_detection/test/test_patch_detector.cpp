@@ -360,6 +360,104 @@ TEST_F(PatchDetectorTest, ModelRoundTripsThroughYaml)
   EXPECT_THROW(PatchDetector::from_yaml("format: other"), std::invalid_argument);
 }
 
+TEST_F(PatchDetectorTest, SoftCascadeDropsLowPartialSumsAndKeepsTheOthersScores)
+{
+  // Same training as det3d_ with a cascade: the cascade changes nothing but its thresholds.
+  auto p = base_params(true);
+  p.cascade_stumps = {5, 15, 1000};  // the last lies past the 60 stumps: it cuts nothing
+  p.cascade_keep = 0.99;
+  const PatchDetector cascade = PatchDetector::train(to_training(*train_), p);
+  ASSERT_EQ(cascade.dictionary().entries.size(), det3d_->dictionary().entries.size());
+  ASSERT_EQ(cascade.classifier().stumps().size(), det3d_->classifier().stumps().size());
+  for (std::size_t k = 0; k < cascade.classifier().stumps().size(); ++k) {
+    EXPECT_EQ(cascade.classifier().stumps()[k].threshold, det3d_->classifier().stumps()[k].threshold);
+  }
+  EXPECT_EQ(cascade.params().cascade_stumps, (std::vector<int>{5, 15}));
+  const auto & th = cascade.params().cascade_thresholds;
+  ASSERT_EQ(th.size(), 2u);
+  EXPECT_TRUE(std::isfinite(th[0]) && std::isfinite(th[1]));
+  EXPECT_TRUE(det3d_->params().cascade_stumps.empty());
+
+  // Every window, no suppression: the cascade's output is the plain detector's minus the windows
+  // its checkpoints drop, with bit-identical scores.
+  PatchDetectorParams all = cascade.params();
+  all.score_threshold = -std::numeric_limits<double>::infinity();
+  all.nms_iou = 0.999;
+  all.max_detections = 1000000;
+  all.cascade_thresholds.clear();  // with_params keeps the trained cascade whatever it is given
+  const PatchDetector c_all = PatchDetector::with_params(cascade, all);
+  EXPECT_EQ(c_all.params().cascade_thresholds, cascade.params().cascade_thresholds);
+  const PatchDetector plain_all = PatchDetector::with_params(*det3d_, all);
+  EXPECT_TRUE(plain_all.params().cascade_stumps.empty());
+  long long rejected = 0;
+  long long scored = 0;
+  for (int i = 0; i < 4; ++i) {
+    const auto & s = (*test_)[static_cast<std::size_t>(i)];
+    DetectionStats sc;
+    DetectionStats sp;
+    const auto a = c_all.detect(s.image, s.depth, s.fx, s.fy, &sc);
+    const auto b = plain_all.detect(s.image, s.depth, s.fx, s.fy, &sp);
+    EXPECT_EQ(sp.cascade_rejected, 0);
+    EXPECT_EQ(static_cast<long long>(b.size()), sp.scored);
+    EXPECT_EQ(sc.scored, sp.scored);
+    EXPECT_EQ(static_cast<long long>(a.size()), sc.scored - sc.cascade_rejected);
+    std::size_t j = 0;  // both best first; a is a subsequence of b
+    for (const auto & d : a) {
+      while (j < b.size() && !(b[j].box.x == d.box.x && b[j].box.y == d.box.y && b[j].box.w == d.box.w)) {
+        ++j;
+      }
+      ASSERT_LT(j, b.size()) << "a cascade detection the plain detector does not have";
+      EXPECT_EQ(b[j].score, d.score);
+      ++j;
+    }
+    EXPECT_EQ(a.front().score, b.front().score);  // the best window passes
+    rejected += sc.cascade_rejected;
+    scored += sc.scored;
+  }
+  // Most windows end at a checkpoint, and the mugs are still found.
+  EXPECT_GT(static_cast<double>(rejected) / static_cast<double>(scored), 0.5);
+  const double ap_plain = evaluate_on(*det3d_, *test_).average_precision;
+  const double ap_cascade = evaluate_on(cascade, *test_).average_precision;
+  std::printf("soft cascade: %.3f of the windows rejected, AP %.3f -> %.3f\n",
+    static_cast<double>(rejected) / static_cast<double>(scored), ap_plain, ap_cascade);
+  EXPECT_GT(ap_cascade, ap_plain - 0.03);
+
+  // One checkpoint with a threshold no window passes: nothing is detected.
+  std::string closed = PatchDetector::with_params(*det3d_, all).to_yaml();
+  const std::string params_key = "params:\n";
+  closed.insert(closed.find(params_key) + params_key.size(), "  cascade: {stumps: [5], thresholds: [1e9]}\n");
+  const auto & s0 = (*test_)[0];
+  DetectionStats s_closed;
+  EXPECT_TRUE(PatchDetector::from_yaml(closed).detect(s0.image, s0.depth, s0.fx, s0.fy, &s_closed).empty());
+  EXPECT_EQ(s_closed.cascade_rejected, s_closed.scored);
+
+  // The model file keeps the cascade; files without one have no such field.
+  const std::string text = cascade.to_yaml();
+  const PatchDetector back = PatchDetector::from_yaml(text);
+  EXPECT_EQ(back.params().cascade_stumps, cascade.params().cascade_stumps);
+  EXPECT_EQ(back.params().cascade_thresholds, cascade.params().cascade_thresholds);
+  EXPECT_EQ(det3d_->to_yaml().find("cascade"), std::string::npos);
+  std::string uneven = text;
+  const std::size_t at = uneven.find("thresholds: [");
+  ASSERT_NE(at, std::string::npos);
+  uneven.insert(at + 13, "0.5, ");
+  try {
+    PatchDetector::from_yaml(uneven);
+    ADD_FAILURE() << "a threshold per checkpoint not checked";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("params.cascade.thresholds"), std::string::npos) << e.what();
+  }
+  PatchDetectorParams bad = base_params(true);
+  bad.cascade_stumps = {10, 10};
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+  bad = base_params(true);
+  bad.cascade_stumps = {0};
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+  bad = base_params(true);
+  bad.cascade_keep = 0.0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+}
+
 TEST(PatchDetector, TrainingIsDeterministic)
 {
   const auto scenes = make_scenes(9000, 6);

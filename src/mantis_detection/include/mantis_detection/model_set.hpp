@@ -162,8 +162,12 @@ struct ModelTrainingParams
   /// (-0.07; the other +0.06).
   bool no_return_channel = false;
   int window_area = 576;               ///< canonical window area (pixels), 24 x 24 for a square class
-  int num_patches = 80;
-  int boost_rounds = 80;
+  /// Initial dictionary per sub-model and boosting rounds (each round's stump reads one patch;
+  /// the unused are trimmed). 240 / 240 instead of 80 / 80, with the cascade below (bench_office_150,
+  /// combined AP / max F1): mug 0.803 / 0.813 -> 0.871 / 0.858, cup 0.883 / 0.901 -> 0.902 / 0.929,
+  /// stapler 0.316 / 0.386 -> 0.432 / 0.477, in about the same detection time.
+  int num_patches = 240;
+  int boost_rounds = 240;
   int jitter_copies = 2;
   /// Windows hang over the left and right image borders by up to this fraction of their width
   /// (PatchDetectorParams::border_overhang; objects cut off by the image's sides), trained with
@@ -184,6 +188,12 @@ struct ModelTrainingParams
   int max_mining_scenes = 40;
   int max_calibration_scenes = 60;
   int stride = 2;
+  /// Soft cascade of the patch detectors (PatchDetectorParams::cascade_stumps / cascade_keep):
+  /// after each checkpoint's number of stumps, a window whose partial sum is below what
+  /// cascade_keep of the training positives still in reach is dropped before the patches only
+  /// later stumps read are computed for it. Empty = no cascade.
+  std::vector<int> cascade_stumps{10, 30, 80};
+  double cascade_keep = 0.99;
   /// Pyramid step of the detectors (pyramid_scales; one step for all, so ModelSet::detect shares
   /// the levels between sub-models and classes). 1.26 instead of 1.19: a fifth less time per scene
   /// for about 0.01 max F1 on bench_office_150.

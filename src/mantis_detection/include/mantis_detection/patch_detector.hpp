@@ -23,7 +23,6 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -93,6 +92,19 @@ struct PatchDetectorParams
   double score_threshold = -1.0;       ///< windows scoring at or below are dropped
   int max_detections = 50;             ///< per image, after NMS
   DepthPruningParams pruning;          ///< used only with use_depth
+  /// Soft cascade: after the first cascade_stumps[k] stumps of the boosted classifier a window
+  /// whose partial sum is at or below cascade_thresholds[k] is dropped, before the response maps
+  /// of the dictionary entries that only later stumps read are computed for it. The stumps add to
+  /// one sum in one order, so a window that passes scores exactly as without the cascade.
+  /// Checkpoints strictly increasing and >= 1; the thresholds are set by training, which keeps
+  /// the checkpoints before the last stump only (with_params keeps the trained ones). Empty = no
+  /// cascade; checkpoints without thresholds (before training) cascade nothing.
+  std::vector<int> cascade_stumps;
+  std::vector<double> cascade_thresholds;
+  /// Training only: each checkpoint's threshold lets through this fraction of the training
+  /// positives that passed the checkpoints before it (their partial sums after the final
+  /// boosting). (0, 1].
+  double cascade_keep = 0.99;
   std::uint64_t seed = 1;
 };
 
@@ -127,6 +139,7 @@ struct DetectionStats
   long long windows = 0;       ///< windows in the pyramid
   long long pruned = 0;        ///< skipped by depth pruning
   long long scored = 0;
+  long long cascade_rejected = 0;  ///< of the scored, dropped at a cascade checkpoint
 };
 
 /// Pyramid levels of a detector: scale_step^-k for the integers k whose level lies within half a
@@ -182,7 +195,8 @@ public:
 
   /// Copy of a trained detector with new detection-time parameters (stride, pyramid scales, NMS,
   /// score threshold, max_detections, pruning, border_overhang). Training-time fields (class,
-  /// window, use_depth, use_no_return) must match; throws std::invalid_argument otherwise.
+  /// window, use_depth, use_no_return) must match; throws std::invalid_argument otherwise. The
+  /// dictionary, stumps and cascade stay the trained ones.
   static PatchDetector with_params(const PatchDetector & trained, const PatchDetectorParams & params);
 
   /// Model file (YAML): detection parameters, dictionary (channel, offset, template values) and
