@@ -981,7 +981,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
   const cv::Size win = params.window;
   PatchDetector det;
   det.params_ = params;
-  // No cascade while training (hard-negative mining scores every window); its threshold is set
+  // No cascade while training (hard-negative mining scores every window); its thresholds are set
   // at the end.
   det.params_.cascade_thresholds.clear();
   TrainingReport rep;
