@@ -123,7 +123,7 @@ void BoostedClassifier::train(const FeatureMatrix & x, const std::vector<int> & 
     double w_sum = 0.0;
     double loss = 0.0;
     for (int i = 0; i < n; ++i) {
-      const double fx = x.row(i)[best.feature] > best.threshold ? best.above : best.below;
+      const double fx = best.output(x.row(i)[best.feature]);
       const double y = labels[static_cast<std::size_t>(i)];
       model[static_cast<std::size_t>(i)] += fx;
       w[static_cast<std::size_t>(i)] *= std::exp(-y * fx);
@@ -141,7 +141,7 @@ double BoostedClassifier::score(const float * x) const
 {
   double s = 0.0;
   for (const auto & st : stumps_) {
-    s += x[st.feature] > st.threshold ? st.above : st.below;
+    s += st.output(x[st.feature]);
   }
   return s;
 }

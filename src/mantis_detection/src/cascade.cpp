@@ -211,7 +211,7 @@ void Cascade::train(const FeatureMatrix & pos, const FeatureMatrix & neg, const 
     for (std::size_t k = 0; k < stumps.size(); ++k) {
       const Stump & s = stumps[k];
       for (int i = 0; i < m.rows; ++i) {
-        score[static_cast<std::size_t>(i)] += m.row(i)[s.feature] > s.threshold ? s.above : s.below;
+        score[static_cast<std::size_t>(i)] += s.output(m.row(i)[s.feature]);
       }
       std::vector<double> ps(score.begin(), score.begin() + pos.rows);
       std::sort(ps.begin(), ps.end(), std::greater<double>());

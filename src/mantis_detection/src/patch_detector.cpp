@@ -881,11 +881,11 @@ void detect_level(const PatchDetector & det, const DetectorImages & im, double s
         const float * col = band_feats.data() + static_cast<std::size_t>(stump.feature) * n;
         if (stage == 0) {
           for (std::size_t i = 0; i < n; ++i) {
-            out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+            out[i] += stump.output(col[i]);
           }
         } else {
           for (const std::size_t i : alive) {
-            out[i] += col[i] > stump.threshold ? stump.above : stump.below;
+            out[i] += stump.output(col[i]);
           }
         }
       }
@@ -1153,7 +1153,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     for (; done < upto; ++done) {
       const Stump & stump = stumps[done];
       for (const int i : alive) {
-        partial[static_cast<std::size_t>(i)] += x.row(i)[stump.feature] > stump.threshold ? stump.above : stump.below;
+        partial[static_cast<std::size_t>(i)] += stump.output(x.row(i)[stump.feature]);
       }
     }
     std::vector<double> v;

@@ -18,6 +18,8 @@ struct Stump
   float threshold = 0.0f;
   double above = 0.0;  ///< output where x[feature] > threshold
   double below = 0.0;  ///< output otherwise
+  /// The stump's output for feature value x.
+  double output(float x) const { return x > threshold ? above : below; }
 };
 
 struct BoostParams
