@@ -9,8 +9,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [3.3400991599675618]
       scale: [5.1044437527254978]
-      weights: [3.3335941305435948]
-      bias: -2.2769521757636655
+      weights: [2.9652808234953856]
+      bias: -1.7537665472334691
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.2111778704888123, -1.1138313231091852, 0.092532884300880622]
@@ -686,8 +687,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [3.0082393192317176]
       scale: [4.785471926571649]
-      weights: [2.7438829185929805]
-      bias: -2.7393490474573956
+      weights: [2.368933552720748]
+      bias: -2.2256432123638858
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -702,6 +703,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.7092024448095227, -1.1144602839469653, -0.066412635761820021]

@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.4798805086602531, -0.51250981206556367, 1.1445418531310234]
@@ -626,8 +627,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [10.925924456320683]
       scale: [8.1680308421464893]
-      weights: [3.789485518961345]
-      bias: 1.6930229424347663
+      weights: [3.6419695825178979]
+      bias: 1.7355682877934362
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -642,6 +643,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.2804923511409243, -0.52190292954469941, 0.97177807117931969]

@@ -9,8 +9,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [2.2219587736911635]
       scale: [3.6239720630541159]
-      weights: [2.1421049506225089]
-      bias: -2.8225402358137632
+      weights: [1.7081804742166313]
+      bias: -2.0968449871588164
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.1863316663602186, -1.1202389819254299, -0.57990009796944564]
@@ -738,8 +739,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [2.2264984295758663]
       scale: [3.6002962633128011]
-      weights: [1.9886962792665939]
-      bias: -2.7829566405057253
+      weights: [1.5782655024426604]
+      bias: -2.0124452854102461
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -754,6 +755,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.9987192822364308, -1.2280212465594087, -0.39471464853661603]

@@ -9,8 +9,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [4.9191008247680843]
       scale: [5.5589696694467561]
-      weights: [2.9073258007861771]
-      bias: -1.0472821713303082
+      weights: [2.5465078925830937]
+      bias: -0.77161477329892114
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.250047033814869, -0.87242615821950087, 0.082836940860826144]
@@ -678,8 +679,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [5.2669331105360842]
       scale: [5.6731990033863609]
-      weights: [2.7183082720864755]
-      bias: -1.0307965138593225
+      weights: [2.0772279338609079]
+      bias: -0.47817799021627222
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -694,6 +695,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.7034775179418333, -1.0554737648830523, -0.17403146374669673]

@@ -9,8 +9,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [1.0993776124213315]
       scale: [2.389580284522848]
-      weights: [1.3579337423924531]
-      bias: -3.0609136192619828
+      weights: [1.5448071569794914]
+      bias: -2.931518399746361
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.1416864063483678, -1.2971502500659804, -0.093028315223829386]
@@ -682,8 +683,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [0.4076622634242385]
       scale: [1.2663041534339226]
-      weights: [1.0452193895698612]
-      bias: -4.7954633728724323
+      weights: [0.92285920291289492]
+      bias: -4.2910586633202676
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -698,6 +699,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.3466645729616515, -1.7080848686644774, -1.0797847122893218]
@@ -1415,8 +1417,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [0.54153503168777284]
       scale: [1.5352986241147177]
-      weights: [1.1442049301552835]
-      bias: -5.4453581682371359
+      weights: [0.98800499033717792]
+      bias: -4.8060374384735605
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -1431,6 +1433,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.3574553078080718, -1.5158412077641559, -1.0904075250591434]

@@ -9,8 +9,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [1.8594512812273529]
       scale: [3.1965011570983446]
-      weights: [1.5462165017948535]
-      bias: -2.742436212609817
+      weights: [1.5303518627319681]
+      bias: -2.3159776091253268
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -25,6 +25,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.1445058689098051, -1.0873688156092256, -0.21578639273315667]
@@ -670,8 +671,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [0.35604876506321798]
       scale: [1.4427304618060743]
-      weights: [1.111270207859923]
-      bias: -4.6324171082934749
+      weights: [0.91209129895132057]
+      bias: -3.9686718669018211
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -686,6 +687,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-1.9682140622347624, -1.6402630033621335, -1.0411346513381563]
@@ -1439,8 +1441,8 @@ sub_models:
       format: mantis_logistic/1
       mean: [0.64615912958815624]
       scale: [1.6099488868898444]
-      weights: [1.2429414665217191]
-      bias: -5.1011852761028775
+      weights: [1.019801326053277]
+      bias: -4.3977038965773687
     patch_detector:
       format: mantis_patch_detector/1
       params:
@@ -1455,6 +1457,7 @@ sub_models:
         nms_iou: 0.29999999999999999
         score_threshold: -1.5
         max_detections: 50
+        box_vote: {iou: 0.40000000000000002, scale: 3}
         cascade:
           stumps: [10, 30, 80]
           thresholds: [-2.4136788743608344, -1.8070670581581159, -0.80881516548137911]

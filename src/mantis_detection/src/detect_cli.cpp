@@ -232,6 +232,10 @@ struct TrainingKnobs
   std::vector<int> cascade_stumps = ModelTrainingParams{}.cascade_stumps;
   bool no_cascade = false;
   double cascade_keep = ModelTrainingParams{}.cascade_keep;
+  double box_vote_iou = ModelTrainingParams{}.box_vote_iou;
+  double combined_candidate_nms = ModelTrainingParams{}.combined_candidate_nms;
+  int combined_candidate_max = ModelTrainingParams{}.combined_candidate_max;
+  double box_vote_scale = ModelTrainingParams{}.box_vote_scale;
   int jitter_copies = ModelTrainingParams{}.jitter_copies;
   double border_overhang = ModelTrainingParams{}.border_overhang;
   double negative_max_iou = ModelTrainingParams{}.negative_max_iou;
@@ -284,6 +288,19 @@ void add_knobs(CLI::App * app, TrainingKnobs & k)
   app->add_option("--cascade-keep", k.cascade_keep,
     "fraction of the training positives still in the sum that each cascade checkpoint lets through (sets its "
     "threshold)")->capture_default_str()->check(CLI::Range(0.5, 1.0));
+  app->add_option("--combined-candidate-nms", k.combined_candidate_nms,
+    "combined rescores the patch_3d sub-models' detections taken with this NMS IoU (so a box at another scale or "
+    "shift over the same object is rescored too), then applies patch_3d's NMS; 0 = patch_3d's own detections")
+    ->capture_default_str()->check(CLI::Range(0.0, 0.95));
+  app->add_option("--combined-candidate-max", k.combined_candidate_max,
+    "at most this many such candidates per sub-model and scene")->capture_default_str()
+    ->check(CLI::PositiveNumber);
+  app->add_option("--box-vote-iou", k.box_vote_iou,
+    "box voting: each detection's box becomes the score-weighted mean of the windows that overlap it by at least "
+    "this IoU (0 = the best window's box as it is)")->capture_default_str()->check(CLI::Range(0.0, 0.95));
+  app->add_option("--box-vote-scale", k.box_vote_scale,
+    "box voting: a window scoring this much (boosted score units) below the detection weighs 1/e as much")
+    ->capture_default_str()->check(CLI::PositiveNumber);
   app->add_option("--jitter-copies", k.jitter_copies, "extra jittered positives per box")->capture_default_str()
     ->check(CLI::NonNegativeNumber);
   app->add_option("--border-overhang", k.border_overhang,
@@ -370,6 +387,10 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.boost_rounds = k.boost_rounds;
   p.cascade_stumps = k.no_cascade ? std::vector<int>{} : k.cascade_stumps;
   p.cascade_keep = k.cascade_keep;
+  p.box_vote_iou = k.box_vote_iou;
+  p.combined_candidate_nms = k.combined_candidate_nms;
+  p.combined_candidate_max = k.combined_candidate_max;
+  p.box_vote_scale = k.box_vote_scale;
   p.jitter_copies = k.jitter_copies;
   p.border_overhang = k.border_overhang;
   p.negative_max_iou = k.negative_max_iou;

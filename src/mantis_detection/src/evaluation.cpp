@@ -198,4 +198,43 @@ std::vector<std::size_t> non_maximum_suppression(
   return kept;
 }
 
+std::vector<Box> vote_boxes(const std::vector<Box> & boxes, const std::vector<double> & scores,
+  const std::vector<std::size_t> & kept, double min_iou, double scale)
+{
+  if (boxes.size() != scores.size()) {
+    throw std::invalid_argument("vote_boxes: boxes (" + std::to_string(boxes.size()) + ") and scores (" +
+      std::to_string(scores.size()) + ") differ in size");
+  }
+  if (!(min_iou >= 0.0 && min_iou <= 1.0) || !(scale > 0.0)) {
+    throw std::invalid_argument("vote_boxes: need min_iou in [0, 1] and scale > 0");
+  }
+  std::vector<Box> out;
+  out.reserve(kept.size());
+  for (const std::size_t k : kept) {
+    if (k >= boxes.size()) {
+      throw std::invalid_argument("vote_boxes: kept index " + std::to_string(k) + " out of range (" +
+        std::to_string(boxes.size()) + " boxes)");
+    }
+    double sw = 0.0;
+    double x0 = 0.0;
+    double y0 = 0.0;
+    double x1 = 0.0;
+    double y1 = 0.0;
+    for (std::size_t j = 0; j < boxes.size(); ++j) {
+      if (j != k && iou(boxes[j], boxes[k]) < min_iou) {
+        continue;
+      }
+      const double w = std::exp((scores[j] - scores[k]) / scale);
+      const Box & b = boxes[j];
+      sw += w;
+      x0 += w * b.x;
+      y0 += w * b.y;
+      x1 += w * (b.x + b.w);
+      y1 += w * (b.y + b.h);
+    }
+    out.push_back(Box{x0 / sw, y0 / sw, (x1 - x0) / sw, (y1 - y0) / sw});
+  }
+  return out;
+}
+
 }  // namespace mantis::detection

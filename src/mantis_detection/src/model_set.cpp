@@ -132,6 +132,19 @@ PatchDetector candidate_detector(const PatchDetector & d2, int per_image)
   return PatchDetector::with_params(d2, p);
 }
 
+/// Copies of `dets` that keep more of their windows: NMS at `nms_iou`, at most `per_image`.
+std::vector<PatchDetector> loose_detectors(const std::vector<PatchDetector> & dets, double nms_iou, int per_image)
+{
+  std::vector<PatchDetector> out;
+  for (const auto & d : dets) {
+    PatchDetectorParams p = d.params();
+    p.nms_iou = nms_iou;
+    p.max_detections = per_image;
+    out.push_back(PatchDetector::with_params(d, p));
+  }
+  return out;
+}
+
 Eigen::VectorXd one(double v)
 {
   Eigen::VectorXd x(1);
@@ -168,7 +181,7 @@ SceneDetections detect_groups(const std::vector<PatchDetector> & dets, const Sce
 /// One scene's detections of each sub-model (`found` parallel to pm.subs), scored by their
 /// sub-model's calibration and merged: the patch model's detections.
 std::vector<ClassDetection> merge_sub_models(const std::string & cls, const PatchModel & pm,
-  const SceneDetections & found, int max_detections)
+  const SceneDetections & found, int max_detections, double nms_iou = -1.0)
 {
   std::vector<ClassDetection> all;
   for (std::size_t j = 0; j < pm.subs.size(); ++j) {
@@ -178,7 +191,7 @@ std::vector<ClassDetection> merge_sub_models(const std::string & cls, const Patc
     std::stable_sort(all.begin(), all.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
     return all;
   }
-  return merge_detections(all, pm.nms_iou, max_detections);
+  return merge_detections(all, nms_iou >= 0.0 ? nms_iou : pm.nms_iou, max_detections);
 }
 
 /// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
@@ -219,6 +232,12 @@ struct ClassModel
   /// combined rescores patch_3d's detections ([patch_3d score, 3-D features]) instead of
   /// patch_2d's candidates.
   bool combined_from_3d = false;
+  /// With combined_from_3d: the patch_3d sub-models' detections are taken with this NMS IoU and
+  /// at most comb_candidate_max each (comb_3d), rescored, then NMS'd at patch_3d.nms_iou. 0 =
+  /// patch_3d's own detections (det_3d).
+  double comb_candidate_nms = 0.0;
+  int comb_candidate_max = 0;
+  std::vector<PatchDetector> comb_3d;
   int candidates_per_image = 40;
   bool has_2d = false;
   bool has_3d = false;
@@ -233,6 +252,7 @@ struct ClassModel
     for (const auto & d : det_2d) {
       candidates.push_back(candidate_detector(d, candidates_per_image));
     }
+    comb_3d = comb_candidate_nms > 0.0 ? loose_detectors(det_3d, comb_candidate_nms, comb_candidate_max) : det_3d;
   }
 };
 
@@ -307,9 +327,12 @@ std::vector<ClassDetection> refined_boxes(std::vector<ClassDetection> ds, const 
 std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, bool with_2d, PyramidCache & pyramid)
 {
   const bool from_3d = with_2d && m.combined_from_3d;
-  const auto cands = from_3d ?
-    run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections, pyramid) :
-    run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image, pyramid);
+  const bool loose = from_3d && m.comb_candidate_nms > 0.0;
+  const auto cands = !from_3d ?
+    run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image, pyramid) : loose ?
+    merge_sub_models(m.name, m.patch_3d, detect_groups(m.comb_3d, s, true, pyramid), m.comb_candidate_max,
+      m.comb_candidate_nms) :
+    run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections, pyramid);
   std::vector<ClassDetection> out(cands.size());
   std::vector<std::exception_ptr> failed(cands.size());
   // Candidates are scored independently (features, and for patch_2d candidates the patch_3d score
@@ -340,7 +363,12 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
   }
   std::sort(out.begin(), out.end(), [](const auto & a, const auto & b) {return a.score > b.score;});
   if (with_2d && m.refine_boxes) {
-    return refined_boxes(std::move(out), s.scanner_depth, from_3d ? m.patch_3d.nms_iou : m.patch_2d.nms_iou);
+    out = refined_boxes(std::move(out), s.scanner_depth, from_3d ? m.patch_3d.nms_iou : m.patch_2d.nms_iou);
+  } else if (loose) {  // the rescored candidates overlap: patch_3d's own NMS picks among them
+    out = merge_detections(out, m.patch_3d.nms_iou, m.patch_3d.max_detections);
+  }
+  if (loose && static_cast<int>(out.size()) > m.patch_3d.max_detections) {
+    out.resize(static_cast<std::size_t>(m.patch_3d.max_detections));
   }
   return out;
 }
@@ -505,6 +533,12 @@ void ModelTrainingParams::validate() const
   }
   if (!(cascade_keep > 0.0 && cascade_keep <= 1.0)) {
     fail("cascade_keep must be in (0, 1]");
+  }
+  if (!(combined_candidate_nms >= 0.0 && combined_candidate_nms < 1.0) || combined_candidate_max < 1) {
+    fail("combined candidates: need combined_candidate_nms in [0, 1) and combined_candidate_max >= 1");
+  }
+  if (!(box_vote_iou >= 0.0 && box_vote_iou < 1.0) || !(box_vote_scale > 0.0)) {
+    fail("box voting: need box_vote_iou in [0, 1) and box_vote_scale > 0");
   }
   if (!(negative_max_iou >= 0.0 && negative_max_iou < 0.5)) {
     fail("negative_max_iou must be in [0, 0.5)");
@@ -774,6 +808,8 @@ PatchDetectorParams group_params(const ClassLabels & lab, std::size_t g, const s
   p.stride = params.stride;
   p.cascade_stumps = params.cascade_stumps;
   p.cascade_keep = params.cascade_keep;
+  p.box_vote_iou = params.box_vote_iou;
+  p.box_vote_scale = params.box_vote_scale;
   p.scale_step = params.scale_step;
   const auto & widths = lab.widths[g];
   p.max_scale = std::min(1.5, ww / std::max(4.0, percentile(widths, 0.03)));
@@ -995,6 +1031,11 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     // sub-models trained on the other folds (cross-fitting), or from the final sub-models.
     std::vector<SceneDetections> found2(cal.size());
     std::vector<SceneDetections> found3(cal.size());
+    std::vector<SceneDetections> found3c;  // with combined_candidate_nms: combined's candidates
+    const bool loose = params.combined_candidates == "patch_3d" && params.combined_candidate_nms > 0.0;
+    if (loose) {
+      found3c.resize(cal.size());
+    }
     std::vector<std::vector<PatchDetector>> scorer3;  // per fold: patch_3d sub-models for window scores
     std::vector<std::size_t> fold_of(cal.size(), 0);
     auto collect = [&](const std::vector<PatchDetector> & dd2, const std::vector<PatchDetector> & dd3, int f) {
@@ -1008,6 +1049,10 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
             PyramidCache pyramid;
             found2[j] = detect_groups(fc, in, false, pyramid);
             found3[j] = detect_groups(dd3, in, true, pyramid);
+            if (loose) {
+              found3c[j] = detect_groups(loose_detectors(dd3, params.combined_candidate_nms,
+                params.combined_candidate_max), in, true, pyramid);
+            }
             fold_of[j] = scorer3.size();
           }
         }
@@ -1045,6 +1090,10 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
     m.patch_3d.nms_iou = d3.front().params().nms_iou;
     m.has_2d = m.has_3d = true;
     m.combined_from_3d = params.combined_candidates == "patch_3d";
+    if (loose) {
+      m.comb_candidate_nms = params.combined_candidate_nms;
+      m.comb_candidate_max = params.combined_candidate_max;
+    }
     m.combined_uses_3d = params.combined_uses_patch_3d && !m.combined_from_3d;
     m.f3d_returns = m.comb_returns = returns;
     m.prepare();
@@ -1079,7 +1128,9 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         }
       }
       if (m.combined_from_3d) {
-        for (const auto & c : merged3[j]) {
+        for (const auto & c : loose ? merge_sub_models(cls, m.patch_3d, found3c[j], m.comb_candidate_max,
+          m.comb_candidate_nms) : merged3[j])
+        {
           fc.push_back(combine_features(c.score, window_features(in, c.box, returns)));
           y3.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         }
@@ -1179,6 +1230,10 @@ void ModelSet::save(const std::string & dir) const
         e << YAML::Key << "candidates" << YAML::Value << YAML::BeginMap;
         e << YAML::Key << "detector" << YAML::Value << (from_3d ? "patch_3d" : "patch_2d");
         e << YAML::Key << "per_image" << YAML::Value << m.candidates_per_image;
+        if (from_3d && m.comb_candidate_nms > 0.0) {  // absent = patch_3d's own detections
+          e << YAML::Key << "nms_iou" << YAML::Value << m.comb_candidate_nms;
+          e << YAML::Key << "max_candidates" << YAML::Value << m.comb_candidate_max;
+        }
         e << YAML::Key << "score" << YAML::Value <<
           ((from_3d ? m.patch_3d : m.patch_2d).raw_scores ? kRawScore : kCalibratedScore);
         e << YAML::EndMap;
@@ -1381,6 +1436,16 @@ ModelSet ModelSet::load(const std::string & dir)
             if (m.combined_from_3d && m.combined_uses_3d) {
               throw ModelFileError("'" + path + "': uses_patch_3d must be false with patch_3d candidates (their "
                 "patch_3d score is the first input)");
+            }
+            if (c["nms_iou"] || c["max_candidates"]) {
+              m.comb_candidate_nms = need(c, "nms_iou", path, "candidates").as<double>();
+              m.comb_candidate_max = need(c, "max_candidates", path, "candidates").as<int>();
+              if (!m.combined_from_3d || !(m.comb_candidate_nms > 0.0 && m.comb_candidate_nms < 1.0) ||
+                m.comb_candidate_max < 1)
+              {
+                throw ModelFileError("'" + path + "': fields 'candidates.nms_iou' (in (0, 1)) and "
+                  "'candidates.max_candidates' (>= 1) go together, with patch_3d candidates only");
+              }
             }
           }
           // Files written before the return features existed have no such field: without them.

@@ -59,6 +59,9 @@ void validate(const PatchDetectorParams & p)
   if (p.max_detections < 1) {
     fail("max_detections must be >= 1");
   }
+  if (!(p.box_vote_iou >= 0.0 && p.box_vote_iou < 1.0) || !(p.box_vote_scale > 0.0)) {
+    fail("box voting: need box_vote_iou in [0, 1) and box_vote_scale > 0");
+  }
   for (std::size_t k = 0; k < p.cascade_stumps.size(); ++k) {
     if (p.cascade_stumps[k] < 1 || (k > 0 && p.cascade_stumps[k] <= p.cascade_stumps[k - 1])) {
       fail("cascade_stumps must be >= 1 and strictly increasing");
@@ -1106,6 +1109,7 @@ PatchDetector PatchDetector::train(const std::vector<TrainingImage> & images,
     // Mining looks at the top-scoring false positives whatever their score.
     PatchDetector miner = det;
     miner.params_.score_threshold = -std::numeric_limits<double>::infinity();
+    miner.params_.box_vote_iou = 0.0;  // a hard negative is the window as scored
     const std::size_t n_mine = params.max_mining_images > 0 ?
       std::min(images.size(), static_cast<std::size_t>(params.max_mining_images)) : images.size();
     for (std::size_t j = 0; j < n_mine; ++j) {
@@ -1269,15 +1273,15 @@ std::vector<Detection> PatchDetector::detect(const cv::Mat & image, const cv::Ma
   }
   const auto kept = non_maximum_suppression(clipped, scores, params_.nms_iou,
     static_cast<std::size_t>(params_.max_detections));
+  const std::vector<Box> voted = params_.box_vote_iou > 0.0 ?
+    vote_boxes(clipped, scores, kept, params_.box_vote_iou, params_.box_vote_scale) : std::vector<Box>{};
   std::vector<Detection> out;
   if (windows != nullptr) {
     windows->clear();
   }
-  for (std::size_t k : kept) {
-    if (static_cast<int>(out.size()) >= params_.max_detections) {
-      break;
-    }
-    out.push_back(Detection{0, params_.class_name, clipped[k], scores[k]});
+  for (std::size_t i = 0; i < kept.size() && static_cast<int>(out.size()) < params_.max_detections; ++i) {
+    const std::size_t k = kept[i];
+    out.push_back(Detection{0, params_.class_name, voted.empty() ? clipped[k] : voted[i], scores[k]});
     if (windows != nullptr) {
       windows->push_back(boxes[k]);
     }
@@ -1330,6 +1334,10 @@ std::string PatchDetector::to_yaml() const
   o << YAML::Key << "nms_iou" << YAML::Value << p.nms_iou;
   o << YAML::Key << "score_threshold" << YAML::Value << p.score_threshold;
   o << YAML::Key << "max_detections" << YAML::Value << p.max_detections;
+  if (p.box_vote_iou > 0.0) {  // absent = off: files of detectors without voting stay as they were
+    o << YAML::Key << "box_vote" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "iou" <<
+      YAML::Value << p.box_vote_iou << YAML::Key << "scale" << YAML::Value << p.box_vote_scale << YAML::EndMap;
+  }
   if (!p.cascade_stumps.empty()) {  // absent = no cascade: files of detectors without one stay as they were
     o << YAML::Key << "cascade" << YAML::Value << YAML::BeginMap;
     o << YAML::Key << "stumps" << YAML::Value << YAML::Flow << p.cascade_stumps;
@@ -1401,6 +1409,11 @@ PatchDetector PatchDetector::from_yaml(const std::string & text)
     q.nms_iou = need(p, "nms_iou", "params").as<double>();
     q.score_threshold = need(p, "score_threshold", "params").as<double>();
     q.max_detections = need(p, "max_detections", "params").as<int>();
+    if (p["box_vote"]) {
+      const YAML::Node v = p["box_vote"];
+      q.box_vote_iou = need(v, "iou", "params.box_vote").as<double>();
+      q.box_vote_scale = need(v, "scale", "params.box_vote").as<double>();
+    }
     if (p["cascade"]) {
       const YAML::Node c = p["cascade"];
       q.cascade_stumps = need(c, "stumps", "params.cascade").as<std::vector<int>>();

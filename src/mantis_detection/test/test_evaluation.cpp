@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "mantis_detection/evaluation.hpp"
@@ -114,6 +116,33 @@ TEST(Evaluation, NonMaximumSuppressionGreedy)
   EXPECT_EQ(grouped, (std::vector<std::size_t>{1, 0, 2, 3}));
   EXPECT_EQ(non_maximum_suppression(b, s, 0.5, 10, {7, 8, 9, 9}), kept);
   EXPECT_THROW(non_maximum_suppression(b, s, 0.5, 10, {1}), std::invalid_argument);
+}
+
+TEST(Evaluation, BoxVotingAveragesOverlappingWindowsByScore)
+{
+  const std::vector<Box> b = {{0, 0, 10, 10}, {1, 0, 10, 10}, {8, 0, 10, 10}, {50, 50, 10, 10}};
+  const std::vector<double> s = {0.5, 0.9, 0.4, 0.1};
+  const std::vector<std::size_t> kept = {1, 2, 3};
+  const auto v = vote_boxes(b, s, kept, 0.5, 1.0);
+  ASSERT_EQ(v.size(), 3u);
+  // Box 1 votes with box 0 (IoU 0.82, weight exp(-0.4)); box 2 (IoU 3/17) does not.
+  const double w0 = std::exp(-0.4);
+  EXPECT_NEAR(v[0].x, (1.0 + w0 * 0.0) / (1.0 + w0), 1e-12);
+  EXPECT_NEAR(v[0].x + v[0].w, (11.0 + w0 * 10.0) / (1.0 + w0), 1e-12);
+  EXPECT_NEAR(v[0].y, 0.0, 1e-12);
+  EXPECT_NEAR(v[0].h, 10.0, 1e-12);
+  // Boxes 2 and 3 overlap no other box by 0.5: they stay as they were.
+  EXPECT_DOUBLE_EQ(v[1].x, 8.0);
+  EXPECT_DOUBLE_EQ(v[1].w, 10.0);
+  EXPECT_DOUBLE_EQ(v[2].x, 50.0);
+  // A small scale leaves the kept box itself; a large one averages its neighbours evenly.
+  EXPECT_DOUBLE_EQ(vote_boxes(b, s, {1}, 0.5, 1e-9)[0].x, 1.0);
+  EXPECT_NEAR(vote_boxes(b, s, {1}, 0.5, 1e9)[0].x, 0.5, 1e-6);
+  // A lower min_iou takes box 2 in as well (IoU 3/17 with box 1).
+  EXPECT_NEAR(vote_boxes(b, s, {1}, 0.1, 1e9)[0].x, 3.0, 1e-6);
+  EXPECT_THROW(vote_boxes(b, {0.1}, kept, 0.5, 1.0), std::invalid_argument);
+  EXPECT_THROW(vote_boxes(b, s, {4}, 0.5, 1.0), std::invalid_argument);
+  EXPECT_THROW(vote_boxes(b, s, kept, 0.5, 0.0), std::invalid_argument);
 }
 
 TEST(Evaluation, RejectsBadParams)

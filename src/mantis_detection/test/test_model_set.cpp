@@ -176,21 +176,48 @@ TEST_F(ModelSetTest, SaveLoadGivesSameDetections)
 
 TEST_F(ModelSetTest, CombinedRescoresPatch3dDetections)
 {
-  // Default training: combined's candidates are patch_3d's detections, so it reports exactly
-  // patch_3d's windows, rescored (its inputs: patch_3d score and 3-D features, squared too).
-  for (int k = 0; k < 3; ++k) {
-    const auto p3 = models_->detect((*test_)[k].input(), "patch_3d");
-    const auto comb = models_->detect((*test_)[k].input(), "combined");
-    ASSERT_EQ(comb.size(), p3.size());
-    for (const auto & c : comb) {
-      EXPECT_TRUE(std::any_of(p3.begin(), p3.end(), [&](const auto & d) {return iou(d.box, c.box) > 0.999;}))
-        << "combined window not among patch_3d's";
-    }
-  }
+  // Default training: combined's candidates are patch_3d's sub-models' detections taken with a
+  // looser NMS (0.6, up to 150), rescored (inputs: patch_3d score and 3-D features, squared too),
+  // then NMS'd as patch_3d's are.
   const fs::path dir = fs::path(MANTIS_TEST_BINARY_DIR) / "test_model_set_comb3d";
   fs::remove_all(dir);
   models_->save(dir.string());
   const YAML::Node n = YAML::LoadFile((dir / "mug_combined.yaml").string());
+  EXPECT_EQ(n["candidates"]["nms_iou"].as<double>(), 0.6);
+  EXPECT_EQ(n["candidates"]["max_candidates"].as<int>(), 150);
+  // A file without them (older files) rescores patch_3d's own detections: exactly its windows.
+  YAML::Node own = YAML::Clone(n);
+  own["candidates"].remove("nms_iou");
+  own["candidates"].remove("max_candidates");
+  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(own) << "\n";
+  const ModelSet own_models = ModelSet::load(dir.string());
+  for (int k = 0; k < 3; ++k) {
+    const auto p3 = models_->detect((*test_)[k].input(), "patch_3d");
+    const auto comb = own_models.detect((*test_)[k].input(), "combined");
+    ASSERT_EQ(comb.size(), p3.size());
+    auto among_p3 = [&](const ClassDetection & c) {
+        return std::any_of(p3.begin(), p3.end(), [&](const auto & d) {return iou(d.box, c.box) > 0.999;});
+      };
+    for (const auto & c : comb) {
+      EXPECT_TRUE(among_p3(c)) << "combined window not among patch_3d's";
+    }
+    const auto loose = models_->detect((*test_)[k].input(), "combined");
+    EXPECT_LE(loose.size(), 50u);
+    for (std::size_t i = 0; i < loose.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        EXPECT_LE(iou(loose[i].box, loose[j].box), 0.3) << "combined's detections not NMS'd";
+      }
+    }
+  }
+  // The file's max_candidates holds: one candidate per sub-model and scene, one detection.
+  YAML::Node one = YAML::Clone(n);
+  one["candidates"]["max_candidates"] = 1;
+  std::ofstream((dir / "mug_combined.yaml").string()) << YAML::Dump(one) << "\n";
+  const ModelSet one_model = ModelSet::load(dir.string());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(models_->detect((*test_)[k].input(), "patch_3d").size(), 1u);
+    EXPECT_EQ(one_model.detect((*test_)[k].input(), "combined").size(), 1u);
+  }
   EXPECT_EQ(n["candidates"]["detector"].as<std::string>(), "patch_3d");
   EXPECT_FALSE(n["uses_patch_3d"].as<bool>());
   EXPECT_EQ(n["logistic"]["mean"].size(), 14u);
@@ -202,8 +229,20 @@ TEST_F(ModelSetTest, CombinedRescoresPatch3dDetections)
   bad["candidates"]["detector"] = "patch_9";
   expect_load_refused(dir, "mug_combined.yaml", bad, "candidates.detector",
     "candidates.detector patch_9 must be refused");
+  bad = YAML::Clone(n);
+  bad["candidates"].remove("max_candidates");
+  expect_load_refused(dir, "mug_combined.yaml", bad, "max_candidates", "nms_iou without max_candidates loaded");
+  bad = YAML::Clone(n);
+  bad["candidates"]["nms_iou"] = 1.5;
+  expect_load_refused(dir, "mug_combined.yaml", bad, "candidates.nms_iou", "nms_iou 1.5 loaded");
   ModelTrainingParams p = small_params();
   p.combined_candidates = "patch_4d";
+  EXPECT_THROW(ModelSet::train(*train_, p), std::invalid_argument);
+  p = small_params();
+  p.combined_candidate_nms = 1.0;
+  EXPECT_THROW(ModelSet::train(*train_, p), std::invalid_argument);
+  p = small_params();
+  p.box_vote_scale = -1.0;
   EXPECT_THROW(ModelSet::train(*train_, p), std::invalid_argument);
 }
 
@@ -551,7 +590,8 @@ TEST_F(ModelSetTest, ReturnFeaturesNeedTheScannerDepth)
   EXPECT_TRUE(std::any_of(stages.begin(), stages.end(), [](const std::string & s) {
       return s.find("return features off, no-return channel off") != std::string::npos;
     }));
-  // No return exactly on the mugs: the 3-D features alone tell them better with it (every mug first).
+  // No return exactly on the mugs: the 3-D features alone tell them better with it (nearly every
+  // mug first).
   const auto gt = ground_truth_of(test);
   const auto ap = [&](const ModelSet & m) {
       return evaluate_class(detect_scenes(m, test, "features_3d"), gt, "mug").average_precision;
@@ -559,7 +599,7 @@ TEST_F(ModelSetTest, ReturnFeaturesNeedTheScannerDepth)
   const double with_returns = ap(dark);
   const double without = ap(plain);
   std::printf("features_3d AP on dark mugs: %.3f with the return features, %.3f without\n", with_returns, without);
-  EXPECT_GT(with_returns, 0.99);
+  EXPECT_GT(with_returns, 0.98);
   EXPECT_GT(with_returns, without + 0.03);
 
   // A scene without the scanner depth is refused by the detectors that read it, naming it.

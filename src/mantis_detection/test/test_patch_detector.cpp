@@ -458,6 +458,67 @@ TEST_F(PatchDetectorTest, SoftCascadeDropsLowPartialSumsAndKeepsTheOthersScores)
   EXPECT_THROW(validate(bad), std::invalid_argument);
 }
 
+TEST_F(PatchDetectorTest, BoxVotingMovesTheBoxesNotTheScores)
+{
+  PatchDetectorParams q = det3d_->params();
+  q.box_vote_iou = 0.4;
+  q.box_vote_scale = 3.0;
+  const PatchDetector voted = PatchDetector::with_params(*det3d_, q);
+  // Voting comes after NMS: the same detections in the same order with the same scores; only
+  // the boxes move, towards the windows scoring nearly as well around each.
+  int moved = 0;
+  double iou_plain = 0.0;
+  double iou_voted = 0.0;
+  int matched = 0;
+  for (const auto & s : *test_) {
+    const auto a = det3d_->detect(s.image, s.depth, s.fx, s.fy);
+    const auto b = voted.detect(s.image, s.depth, s.fx, s.fy);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].score, b[i].score);
+      EXPECT_GT(iou(a[i].box, b[i].box), 0.4);
+      moved += iou(a[i].box, b[i].box) < 0.999 ? 1 : 0;
+    }
+    for (const auto & m : s.mugs) {  // the best detection of each mug, if it finds it
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        if (iou(a[i].box, m) > 0.5) {
+          iou_plain += iou(a[i].box, m);
+          iou_voted += iou(b[i].box, m);
+          ++matched;
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GT(matched, 20);
+  std::printf("box voting: %d boxes moved; mean IoU with the mug of its first hit %.3f -> %.3f (%d mugs)\n", moved,
+    iou_plain / matched, iou_voted / matched, matched);
+  EXPECT_GT(moved, matched);
+  EXPECT_GT(iou_voted / matched, iou_plain / matched);
+
+  // The model file keeps the voting; files without it have no such field and vote nothing.
+  const std::string text = voted.to_yaml();
+  EXPECT_EQ(det3d_->to_yaml().find("box_vote"), std::string::npos);
+  const PatchDetector back = PatchDetector::from_yaml(text);
+  EXPECT_EQ(back.params().box_vote_iou, 0.4);
+  EXPECT_EQ(back.params().box_vote_scale, 3.0);
+  std::string no_scale = text;
+  const std::size_t at = no_scale.find(", scale: 3}");
+  ASSERT_NE(at, std::string::npos);
+  no_scale.replace(at, 11, "}");
+  try {
+    PatchDetector::from_yaml(no_scale);
+    ADD_FAILURE() << "box_vote without a scale loaded";
+  } catch (const std::invalid_argument & e) {
+    EXPECT_NE(std::string(e.what()).find("params.box_vote"), std::string::npos) << e.what();
+  }
+  q.box_vote_iou = 1.0;
+  EXPECT_THROW(validate(q), std::invalid_argument);
+  q.box_vote_iou = 0.4;
+  q.box_vote_scale = 0.0;
+  EXPECT_THROW(validate(q), std::invalid_argument);
+}
+
 TEST(PatchDetector, TrainingIsDeterministic)
 {
   const auto scenes = make_scenes(9000, 6);

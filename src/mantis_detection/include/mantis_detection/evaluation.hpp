@@ -96,4 +96,12 @@ std::vector<std::size_t> non_maximum_suppression(
   const std::vector<Box> & boxes, const std::vector<double> & scores, double iou_threshold,
   std::size_t max_kept = std::numeric_limits<std::size_t>::max(), const std::vector<int> & groups = {});
 
+/// Box voting after NMS: for each kept index k, the weighted mean (of the corners) of every box
+/// whose IoU with box k is at least min_iou (k itself among them), weight exp((score - score of k)
+/// / scale). A sliding window's best position is often off by part of the object; the windows
+/// that score nearly as well around it agree on a box closer to it. Throws std::invalid_argument
+/// on sizes that differ, a kept index out of range, min_iou outside [0, 1] or scale <= 0.
+std::vector<Box> vote_boxes(const std::vector<Box> & boxes, const std::vector<double> & scores,
+  const std::vector<std::size_t> & kept, double min_iou, double scale);
+
 }  // namespace mantis::detection

@@ -137,6 +137,13 @@ struct ModelTrainingParams
   /// [patch_3d score, 3-D features]) or "patch_2d" (its candidates, rescored from the patch_2d
   /// score, optionally the window's patch_3d score, and the 3-D features).
   std::string combined_candidates = "patch_3d";
+  /// With patch_3d candidates: the sub-models' detections that combined rescores are taken with
+  /// this NMS IoU instead of patch_3d's own (nms_iou 0.3), at most combined_candidate_max per
+  /// sub-model, so a box at another scale or shift over the same object is rescored too (its
+  /// metric size and support tell which fits); the rescored boxes then go through patch_3d's NMS.
+  /// 0 = patch_3d's own detections.
+  double combined_candidate_nms = 0.6;
+  int combined_candidate_max = 150;
   /// With patch_2d candidates: combined's logistic model also takes each candidate window's
   /// patch_3d score (the best calibrated log-odds of the patch_3d sub-models on the window);
   /// false = patch_2d score and 3-D features only.
@@ -194,6 +201,11 @@ struct ModelTrainingParams
   /// later stumps read are computed for it. Empty = no cascade.
   std::vector<int> cascade_stumps{10, 30, 80};
   double cascade_keep = 0.99;
+  /// Box voting of the patch detectors (PatchDetectorParams::box_vote_iou / box_vote_scale):
+  /// each detection's box is the score-weighted mean of the windows overlapping it by this IoU.
+  /// 0 = off.
+  double box_vote_iou = 0.4;
+  double box_vote_scale = 3.0;
   /// Pyramid step of the detectors (pyramid_scales; one step for all, so ModelSet::detect shares
   /// the levels between sub-models and classes). 1.26 instead of 1.19: a fifth less time per scene
   /// for about 0.01 max F1 on bench_office_150.

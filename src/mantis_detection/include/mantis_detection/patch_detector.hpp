@@ -91,6 +91,12 @@ struct PatchDetectorParams
   double nms_iou = 0.3;
   double score_threshold = -1.0;       ///< windows scoring at or below are dropped
   int max_detections = 50;             ///< per image, after NMS
+  /// Box voting after NMS (vote_boxes): each kept detection's box becomes the weighted mean of the
+  /// boxes of the windows above score_threshold (every pyramid level) that overlap it with IoU >=
+  /// box_vote_iou, weight exp((score - kept score) / box_vote_scale); its score stays the kept
+  /// window's. 0 = off; [0, 1). box_vote_scale > 0, in the boosted score's units.
+  double box_vote_iou = 0.0;
+  double box_vote_scale = 1.0;
   DepthPruningParams pruning;          ///< used only with use_depth
   /// Soft cascade: after the first cascade_stumps[k] stumps of the boosted classifier a window
   /// whose partial sum is at or below cascade_thresholds[k] is dropped, before the response maps
@@ -213,8 +219,8 @@ public:
   bool passes_pruning(const cv::Mat & depth, cv::Rect window, double scale, double fx, double fy) const;
 
 private:
-  /// detect, and (into `windows`, parallel to the detections) each detection's whole window, which
-  /// hangs over the image border where the detection's box was clipped.
+  /// detect, and (into `windows`, parallel to the detections) each detection's whole window as
+  /// scored (not voted), which hangs over the image border where the detection's box was clipped.
   std::vector<Detection> detect(const cv::Mat & image, const cv::Mat & depth, const cv::Mat & scanner_depth,
     double fx, double fy, DetectionStats * stats, PyramidCache * cache, std::vector<Box> * windows) const;
 
