@@ -233,9 +233,9 @@ struct TrainingKnobs
   bool no_cascade = false;
   double cascade_keep = ModelTrainingParams{}.cascade_keep;
   double box_vote_iou = ModelTrainingParams{}.box_vote_iou;
+  double box_vote_scale = ModelTrainingParams{}.box_vote_scale;
   double combined_candidate_nms = ModelTrainingParams{}.combined_candidate_nms;
   int combined_candidate_max = ModelTrainingParams{}.combined_candidate_max;
-  double box_vote_scale = ModelTrainingParams{}.box_vote_scale;
   int jitter_copies = ModelTrainingParams{}.jitter_copies;
   double border_overhang = ModelTrainingParams{}.border_overhang;
   double negative_max_iou = ModelTrainingParams{}.negative_max_iou;
@@ -388,9 +388,9 @@ ModelTrainingParams training_params(const std::string & classes, std::uint64_t s
   p.cascade_stumps = k.no_cascade ? std::vector<int>{} : k.cascade_stumps;
   p.cascade_keep = k.cascade_keep;
   p.box_vote_iou = k.box_vote_iou;
+  p.box_vote_scale = k.box_vote_scale;
   p.combined_candidate_nms = k.combined_candidate_nms;
   p.combined_candidate_max = k.combined_candidate_max;
-  p.box_vote_scale = k.box_vote_scale;
   p.jitter_copies = k.jitter_copies;
   p.border_overhang = k.border_overhang;
   p.negative_max_iou = k.negative_max_iou;
