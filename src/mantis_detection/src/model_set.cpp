@@ -195,11 +195,12 @@ std::vector<ClassDetection> merge_sub_models(const std::string & cls, const Patc
 }
 
 /// Runs every sub-model (`detectors` parallel to pm.subs) and merges their detections.
+/// `nms_iou` < 0: the patch model's own.
 std::vector<ClassDetection> run_patch_model(const std::string & cls, const PatchModel & pm,
   const std::vector<PatchDetector> & detectors, const SceneInput & s, bool depth, int max_detections,
-  PyramidCache & pyramid)
+  PyramidCache & pyramid, double nms_iou = -1.0)
 {
-  return merge_sub_models(cls, pm, detect_groups(detectors, s, depth, pyramid), max_detections);
+  return merge_sub_models(cls, pm, detect_groups(detectors, s, depth, pyramid), max_detections, nms_iou);
 }
 
 std::vector<PatchDetector> detectors_of(const PatchModel & pm)
@@ -233,8 +234,8 @@ struct ClassModel
   /// patch_2d's candidates.
   bool combined_from_3d = false;
   /// With combined_from_3d: the patch_3d sub-models' detections are taken with this NMS IoU and
-  /// at most comb_candidate_max each (comb_3d), rescored, then NMS'd at patch_3d.nms_iou. 0 =
-  /// patch_3d's own detections (det_3d).
+  /// at most comb_candidate_max each (comb_3d, empty otherwise), rescored, then NMS'd at
+  /// patch_3d.nms_iou. 0 = patch_3d's own detections (det_3d).
   double comb_candidate_nms = 0.0;
   int comb_candidate_max = 0;
   std::vector<PatchDetector> comb_3d;
@@ -252,7 +253,8 @@ struct ClassModel
     for (const auto & d : det_2d) {
       candidates.push_back(candidate_detector(d, candidates_per_image));
     }
-    comb_3d = comb_candidate_nms > 0.0 ? loose_detectors(det_3d, comb_candidate_nms, comb_candidate_max) : det_3d;
+    comb_3d = comb_candidate_nms > 0.0 ? loose_detectors(det_3d, comb_candidate_nms, comb_candidate_max) :
+      std::vector<PatchDetector>{};
   }
 };
 
@@ -330,8 +332,7 @@ std::vector<ClassDetection> rescore(const ClassModel & m, const SceneInput & s, 
   const bool loose = from_3d && m.comb_candidate_nms > 0.0;
   const auto cands = !from_3d ?
     run_patch_model(m.name, m.patch_2d, m.candidates, s, false, m.candidates_per_image, pyramid) : loose ?
-    merge_sub_models(m.name, m.patch_3d, detect_groups(m.comb_3d, s, true, pyramid), m.comb_candidate_max,
-      m.comb_candidate_nms) :
+    run_patch_model(m.name, m.patch_3d, m.comb_3d, s, true, m.comb_candidate_max, pyramid, m.comb_candidate_nms) :
     run_patch_model(m.name, m.patch_3d, m.det_3d, s, true, m.patch_3d.max_detections, pyramid);
   std::vector<ClassDetection> out(cands.size());
   std::vector<std::exception_ptr> failed(cands.size());
@@ -1043,6 +1044,9 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         for (const auto & d : dd2) {
           fc.push_back(candidate_detector(d, params.candidates_per_image));
         }
+        const auto dd3c = loose ?
+          loose_detectors(dd3, params.combined_candidate_nms, params.combined_candidate_max) :
+          std::vector<PatchDetector>{};
         for (std::size_t j = 0; j < cal.size(); ++j) {
           if (folds < 2 || static_cast<int>(cal[j] % static_cast<std::size_t>(folds)) == f) {
             const SceneInput in = scenes[cal[j]].input();
@@ -1050,8 +1054,7 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
             found2[j] = detect_groups(fc, in, false, pyramid);
             found3[j] = detect_groups(dd3, in, true, pyramid);
             if (loose) {
-              found3c[j] = detect_groups(loose_detectors(dd3, params.combined_candidate_nms,
-                params.combined_candidate_max), in, true, pyramid);
+              found3c[j] = detect_groups(dd3c, in, true, pyramid);
             }
             fold_of[j] = scorer3.size();
           }
@@ -1128,9 +1131,10 @@ ModelSet ModelSet::train(const std::vector<SceneRecord> & scenes, const ModelTra
         }
       }
       if (m.combined_from_3d) {
-        for (const auto & c : loose ? merge_sub_models(cls, m.patch_3d, found3c[j], m.comb_candidate_max,
-          m.comb_candidate_nms) : merged3[j])
-        {
+        const auto loose3 = loose ?
+          merge_sub_models(cls, m.patch_3d, found3c[j], m.comb_candidate_max, m.comb_candidate_nms) :
+          std::vector<ClassDetection>{};
+        for (const auto & c : loose ? loose3 : merged3[j]) {
           fc.push_back(combine_features(c.score, window_features(in, c.box, returns)));
           y3.push_back(matches_any(c.box, lab.all[cal[j]]) ? 1 : 0);
         }

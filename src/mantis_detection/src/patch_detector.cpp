@@ -692,8 +692,6 @@ PyramidCache::~PyramidCache() = default;
 namespace
 {
 
-/// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
-/// (boxes in original pixels, scores) and the level's counts.
 /// The stages of a detector's boosted sum: stage k adds stumps [ends[k - 1], ends[k]) and reads
 /// the dictionary entries no earlier stage reads; after every stage but the last, windows at or
 /// below its threshold are dropped (PatchDetectorParams::cascade_stumps). Without a cascade, one
@@ -741,6 +739,8 @@ Stages stages_of(const PatchDetector & det)
   return st;
 }
 
+/// PatchDetector::detect on the pyramid level of scale `s`: the windows above the score threshold
+/// (boxes in original pixels, scores) and the level's counts.
 void detect_level(const PatchDetector & det, const DetectorImages & im, double s, double fx, double fy,
   const Stages & stages, PyramidCache::Level & level, std::vector<Box> & boxes,
   std::vector<double> & scores, DetectionStats & st)
